@@ -12,12 +12,27 @@ from numba import njit
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def battery_current(p_bus, ocv, res):
-    """Current [A] for a terminal power p_bus [W] (≤ V²/4R): I = 2P/(V + √(V² − 4RP))."""
+def battery_current(p_bus, ocv, res, soc_per_amp):
+    r"""(current I [A], the SOC it takes I·soc_per_amp [-]) for a terminal power p_bus [W]
+    (≤ V²/4R): the smaller root of R·I² − V·I + P = 0,
+
+    .. math::
+
+        I = \frac{V - \sqrt{V^2 - 4RP}}{2R} = \frac{2P}{V + \sqrt{V^2 - 4RP}}.
+
+    The first form where 4R|P| > 1e-4·V²: no divide after the square root on the chain from
+    one step's SOC to the next (1/(2R) needs only the segment's R, known early; −10 % of a step
+    of many vehicles, docs/benchmarks.md); below that it would cancel (a relative error of
+    2ε·V²/(4R|P|)) and the second is taken, as for R = 0 (I = P/V)."""
     disc = ocv * ocv - 4.0 * res * p_bus
     if disc < 0.0:
         disc = 0.0
-    return 2.0 * p_bus / (ocv + math.sqrt(disc))
+    root = math.sqrt(disc)
+    if res > 0.0 and abs(4.0 * res * p_bus) > 1e-4 * (ocv * ocv):
+        k = 0.5 / res
+        return (ocv - root) * k, (ocv - root) * (k * soc_per_amp)
+    current = 2.0 * p_bus / (ocv + root)
+    return current, current * soc_per_amp
 
 
 # --- the weather ----------------------------------------------------------------------------
@@ -210,8 +225,8 @@ def battery_update(p_term, soc, seg, ocv, r_eff, d, res, cap, inv_cap, soc_min, 
     """(current [A], SOC at the end of the step) for a terminal power *p_term* [W]: exact within
     the segment (:func:`battery_current`), across a knot by :func:`cell_step`; the SOC clipped to
     [SOC_min, SOC_max] (rounding at the window's edge)."""
-    current = battery_current(p_term, ocv, r_eff)
-    soc_new = soc - current * d * inv_cap
+    current, dsoc = battery_current(p_term, ocv, r_eff, d * inv_cap)
+    soc_new = soc - dsoc
     if (soc_new < cs[seg] and seg > 0) or (soc_new > cs[seg + 1] and seg < cs.size - 2):
         current, soc_new = cell_step(p_term, soc, seg, d, res, cap, cs, slope, icept)
     if soc_new < soc_min:

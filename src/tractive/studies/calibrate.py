@@ -262,9 +262,10 @@ def calibrate(
                             ftol=1e-12, gtol=1e-12, max_nfev=200)
         x = sol.x
         predicted = consumption(x)
+        # at a bound: within a millionth of the parameter's range of it (the solver stays
+        # inside the bounds and stops within its tolerances of one, e.g. 2e-9 W of 0 W)
         at_bound = tuple(k for k, v, a, b in zip(keys, x, lo, hi, strict=True)
-                         if math.isclose(v, a, rel_tol=1e-6, abs_tol=1e-9)
-                         or math.isclose(v, b, rel_tol=1e-6, abs_tol=1e-9))
+                         if min(v - a, b - v) <= 1e-6 * (b - a))
         return {"keys": keys, "x0": x0, "x": x, "lo": lo, "hi": hi, "car": car_at(x),
                 "initial": initial, "predicted": predicted, "at_bound": at_bound,
                 "worst": float(np.max(np.abs(predicted / measured - 1.0)))}

@@ -43,11 +43,23 @@ def _arrays(cycle):
             np.ascontiguousarray(cycle.speed_mps, dtype=float))
 
 
+def _as_engine(*arrays):
+    """The cycle's arrays as the engine passes them to the compiled metrics: contiguous, float,
+    read-only (a cycle's arrays are), so that these tests call the very specializations the
+    engine compiled (and the session's warm-up cached) rather than compiling their own."""
+    out = []
+    for a in arrays:
+        a = np.ascontiguousarray(a, dtype=float).view()
+        a.flags.writeable = False
+        out.append(a)
+    return out
+
+
 def compiled(t, target, driven, f0, f1, f2, mass, terms=None):
-    terms = Q.target_terms(t, target) if terms is None else terms
+    t, target = _as_engine(t, target)
+    terms = tuple(Q.target_terms(t, target) if terms is None else terms)  # as the engine does
     out = np.full(Q.N_J2951, np.nan)
-    Q.j2951_into(out, terms, t, target, np.ascontiguousarray(driven, dtype=float),
-                 f0, f1, f2, mass)
+    Q.j2951_into(out, terms, t, target, np.array(driven, dtype=float), f0, f1, f2, mass)
     return out
 
 
@@ -218,10 +230,11 @@ def check_road_load(vehicle):
 # --- the tolerance band -------------------------------------------------------------------------
 
 def compiled_tolerance(t, target, driven, tol: TraceTolerance, band=None):
-    band = T.tolerance_terms(t, target, tol.speed_mps, tol.time_s) if band is None else band
+    t, target = _as_engine(t, target)
+    band = tuple(T.tolerance_terms(t, target, tol.speed_mps, tol.time_s) if band is None
+                 else band)                                           # as the engine does
     out = np.full(T.N_TOLERANCE, np.nan)
-    T.tolerance_into(out, band, t, target, np.ascontiguousarray(driven, dtype=float),
-                     tol.max_excursion_s)
+    T.tolerance_into(out, band, t, target, np.array(driven, dtype=float), tol.max_excursion_s)
     return ToleranceCheck.from_array(out)
 
 
@@ -269,8 +282,7 @@ def test_random_tolerance_checks_match_the_reference(seed, n, dt_kind, mode, spe
 def test_tolerance_of_a_target_outside_its_own_band():
     """A (nonsensical) negative target is below its band's floor of 0: the check then examines
     every point, and still equals the reference."""
-    t = np.arange(30.0)
-    v = np.where(t > 10, 5.0, -1.0)
+    t, v = _as_engine(np.arange(30.0), np.where(np.arange(30.0) > 10, 5.0, -1.0))
     band = T.tolerance_terms(t, v, 0.5, 1.0)
     assert band.target_outside[0] > 0
     tol = TraceTolerance(0.5, 1.0, 2.0)
@@ -299,8 +311,9 @@ def test_inside_prange():
                        ("equal", "stretches", "stops for good", "never moves", "everywhere")] * 2)
     cars = np.array([CARS[i % 3] for i in range(driven.shape[0])])
     tol = TraceTolerance()
-    terms = Q.target_terms(t, v)
-    band = T.tolerance_terms(t, v, tol.speed_mps, tol.time_s)
+    t, v = _as_engine(t, v)
+    terms = tuple(Q.target_terms(t, v))
+    band = tuple(T.tolerance_terms(t, v, tol.speed_mps, tol.time_s))
     quality, tolerance = _many(terms, band, t, v, driven, cars, tol.max_excursion_s)
     for i in range(driven.shape[0]):
         # (to rounding: the vectorised sums may be ordered differently in the parallel build)
@@ -318,6 +331,7 @@ def test_cycle_terms_are_kept_per_cycle():
     assert cycle_quality_terms(t.copy(), v.copy()) is first
     changed = v.copy()
     changed[100] += 0.5
+    changed.flags.writeable = False          # as a cycle's arrays (one compiled specialization)
     other = cycle_quality_terms(t, changed)
     assert other is not first
     assert np.array_equal(other[0].speed_mps, Q.target_terms(t, changed).speed_mps)

@@ -10,6 +10,8 @@
 - :mod:`~tractive.engine.kernels.trace` — the steps on the trace of a level route, their
   SOC-independent half computed before the loop (the loop takes them where the car is on the
   trace and no limit binds);
+- :mod:`~tractive.engine.kernels.tablestep` — the battery's half of a step taken from that table
+  (one function, inlined into the loop and into any pass that takes the same steps);
 - :mod:`~tractive.engine.kernels.loop` — the loop over a cycle that both models run (its docstring
   specifies the step and its equations), for one vehicle and for many;
 - :mod:`~tractive.engine.kernels.j2951` and :mod:`~tractive.engine.kernels.tolerance` — the SAE

@@ -149,6 +149,7 @@ from .step import (  # noqa: F401  (limit_series: the compiled calls read it fro
     resistance,
     seek,
 )
+from .tablestep import table_step
 from .tolerance import N_TOLERANCE, time_lag, tolerance_into
 
 
@@ -271,24 +272,13 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
 
         # on the trace, within the table's limits and the battery's: the table's step
         if table and v == target[j] and v_des == target[j + 1] and tab[tr.T_CLASS, j] >= 0.0:
-            p_bus, cls = tab[tr.T_BUS, j], tab[tr.T_CLASS, j]
-            if p_bus <= p_avail * (1.0 + SLACK) + 1e-9 and (cls == 0.0 or p_bus <= p_avail) \
-                    and (cls != 2.0 or p_bus >= -p_chg):
-                p_term = p_bus + served
-                current, soc = battery_update(p_term, soc, seg, ocv, r_eff, d, res, cap,
-                                              inv_cap, soc_min, soc_max, cs, slope, icept)
-                loss_batt = res * current * current
-                if soc_bound and p_term >= p_soc * (1.0 - 1e-9):
-                    depleted = 1.0
-                if soc <= soc_lo + 1e-12 and p_term > 0.0:
-                    depleted = 1.0
+            taken, soc, depleted = table_step(
+                tab, j, p_avail, p_chg, served, soc, seg, ocv, r_eff, soc_bound, p_soc, soc_lo,
+                depleted, d, res, cap, inv_cap, soc_min, soc_max, aux, cs, slope, icept)
+            if taken:
                 if forward and not stopped:
                     integ += err * d
-                tab[tr.T_CHEM, j] = (p_term + loss_batt) * d
-                tab[tr.T_LBATT, j] = loss_batt * d
-                tab[tr.T_AUX, j] = aux * d
-                moved = tab[tr.T_MOVED, j]
-                x += moved
+                x += tab[tr.T_MOVED, j]
                 v = v_des
                 speed_out[j + 1] = v
                 continue

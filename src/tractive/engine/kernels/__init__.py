@@ -12,8 +12,11 @@
   trace and no limit binds);
 - :mod:`~tractive.engine.kernels.tablestep` — the battery's half of a step taken from that table
   (one function, inlined into the loop and into any pass that takes the same steps);
+- :mod:`~tractive.engine.kernels.group` — many vehicles over one cycle in small groups: their
+  steps from the table side by side (their SOC chains overlap in the core), each vehicle handed to
+  the loop at the step where it leaves the trace;
 - :mod:`~tractive.engine.kernels.loop` — the loop over a cycle that both models run (its docstring
-  specifies the step and its equations), for one vehicle and for many;
+  specifies the step and its equations), for one vehicle and for many (in the groups);
 - :mod:`~tractive.engine.kernels.j2951` and :mod:`~tractive.engine.kernels.tolerance` — the SAE
   J2951 drive-quality metrics and the EPA speed-tolerance check of a driven trace.
 

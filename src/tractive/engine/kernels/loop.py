@@ -112,6 +112,7 @@ import numpy as np
 from numba import njit, prange
 
 from ...units import RADPS_TO_RPM
+from . import group as gr
 from . import trace as tr
 from .battery import (
     battery_update,
@@ -122,6 +123,7 @@ from .battery import (
     segment_of,
     weather_at_step,
 )
+from .group import GROUP, many_flags, road_load_coefficients
 from .j2951 import N_J2951, j2951_into
 from .records import (  # noqa: F401  (the records' names: read from here too)
     LIM_BATTERY,
@@ -160,18 +162,19 @@ def run(dt, target, route, p, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, forwar
     cs, slope, icept, cum = ocv_segments(p, osoc, ov, dsoc, dv)
     # the steps on the trace, computed before the loop (kernels.trace): a level route, no weather
     table = route[3] == 0 and p.thermal_on <= 0.0 and not keep
+    zero = np.int64(0)      # typed int64, not the literal 0: drive() is compiled once for all calls
     tab = np.empty((tr.N_TRACE, dt.size))
     if table:
         tr.trace_table(dt, target, p, mspd, mtrq, meff, mgen, tab)
     drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, forward, kp, ki,
-          summary, speed_out, series, keep, tab, table)
+          summary, speed_out, series, keep, tab, table, zero, p.soc_start, zero, 0.0, 0.0, 0.0)
 
 
 # No reference counting (_nrt=False: the loop allocates nothing): each inlined helper taking an
 # array would count it on entry and exit of every step (~15 % of a step; docs/benchmarks.md).
 @njit(cache=True, error_model="numpy", _nrt=False)
 def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, forward, kp, ki,
-          summary, speed_out, series, keep, tab, table):
+          summary, speed_out, series, keep, tab, table, j0, soc, seg, x, integ, depleted):
     """Drive one vehicle through the cycle: fill *summary*, the achieved speeds *speed_out*
     and, when *keep*, the per-sample *series*.
 
@@ -194,6 +197,10 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
     tab, table : ndarray (N_TRACE, m), bool
         The steps on the trace (:func:`~tractive.engine.kernels.trace.trace_table`), used when
         *table*: a step on the trace within the row's limits and the battery's is taken from it.
+    j0, soc, seg, x, integ, depleted : int, float, int, float, float, float
+        The first step to make, on the trace (0 at the cycle's start; the steps before it were
+        taken from the table, :mod:`~tractive.engine.kernels.group`), and the state there: the
+        SOC [-], its OCV segment, the position [m], the driver's integrator [m], the depleted flag.
     """
     m = dt.size
     pos, sn, cs_route, nseg = route
@@ -212,16 +219,12 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
     p_dis, p_chg_max = p.max_discharge_power_w, p.max_charge_power_w
     e_min = ocv_energy(soc_min, segment_of(soc_min, cs), cs, slope, icept, cum)
     e_max = ocv_energy(soc_max, segment_of(soc_max, cs), cs, slope, icept, cum)
-    soc = p.soc_start
-    seg = 0
     k = 0
-    v = target[0]
-    x = 0.0
-    speed_out[0] = v
-    integ = 0.0
+    v = target[j0]
+    speed_out[j0] = v
     e_pos = e_neg = e_net = e_bat = e_regen = e_roll = e_aero = e_grade = e_inert = 0.0
     l_gear = l_motor = l_batt = l_brake = e_aux = e_refused = e_unserved = 0.0
-    depleted = lim_steps = lim_time = f_short_max = stall_time = 0.0
+    lim_steps = lim_time = f_short_max = stall_time = 0.0
     p_short_motor = p_short_batt = err_max = 0.0
     n_motor = n_batt = n_trac = n_brake = 0.0
     thermal = p.thermal_on > 0.0
@@ -229,7 +232,7 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
     soc_lo, e_lo, chg_max = soc_min, e_min, p_chg_max
     q_cab = p_hvac = p_heater = p_load = 0.0
     e_hvac = e_heater = e_hvac_unserved = 0.0
-    for j in range(m):
+    for j in range(j0, m):
         d = dt[j]
         inv_d = 1.0 / d
         if thermal:   # the weather: HVAC and pack heater loads, the pack at its temperature
@@ -535,7 +538,7 @@ def run_one_forward(time_s, dt, target, distance_m, route, params, mspd, mtrq, m
     J2951 metrics, tolerance check and time missed [s] (as :func:`run_many_forward`), all in
     one array *out*: the summary (N_SUMMARY), J2951_SIZE, TOLERANCE_SIZE, then the time."""
     p = params[0]
-    keep = dt.size < 0                  # False and True as run-time values (see _many_flags)
+    keep = dt.size < 0                  # False and True as run-time values (see many_flags)
     a, b = N_SUMMARY, N_SUMMARY + N_J2951
     speed = np.empty(target.size)
     run(dt, target, route, p, mspd[0], mtrq[0], meff[0], mgen[0], osoc[0], ov[0], dsoc, dv,
@@ -546,63 +549,65 @@ def run_one_forward(time_s, dt, target, distance_m, route, params, mspd, mtrq, m
     out[b + N_TOLERANCE] = time_lag(time_s, target, distance_m, out[0])
 
 
+@njit(cache=True, error_model="numpy")
+def run_group(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv,
+              forward, kp, ki, summaries, speed, keep):
+    """:func:`run` for vehicles i0, i0 + 1, ... (one row of *speed* each: the achieved speeds):
+    their steps on the trace side by side (:mod:`~tractive.engine.kernels.group`), then each
+    alone with :func:`drive` from the step where it left them; the numbers of :func:`run`."""
+    g = speed.shape[0]
+    tab = np.empty((g, tr.N_TRACE, dt.size))
+    ocv = np.empty((g, 4, max(osoc.shape[1], dsoc.size)))
+    const, state = np.empty((g, gr.N_CONST)), np.empty((g, gr.N_STATE))
+    gr.group_start(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc, ov, dsoc,
+                   dv, keep, tab, ocv, const, state)
+    gr.lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed)
+    for q in range(g):
+        i, t, s = i0 + q, (i0 + q) * own, state[q]
+        nc = int(const[q, gr.C_NC])
+        drive(dt, target, route, params[i], mspd[t], mtrq[t], meff[t], mgen[t], ocv[q, 0, :nc],
+              ocv[q, 1, :nc - 1], ocv[q, 2, :nc - 1], ocv[q, 3, :nc], forward, kp, ki,
+              summaries[i], speed[q], np.empty((0, N_SERIES)), keep, tab[q], s[gr.S_TABLE] > 0.0,
+              int(s[gr.S_START]), s[gr.S_SOC], int(s[gr.S_SEG]), s[gr.S_X], s[gr.S_INTEG],
+              s[gr.S_DEPLETED])
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def run_many(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, forward,
              kp, ki, summaries):
-    """Drive k vehicles through the cycle in parallel; one summary row each (no series)."""
-    n = dt.size + 1
-    own, keep = _many_flags(mspd, summaries)
-    for i in prange(params.shape[0]):
-        speed = np.empty(n)
-        dummy = np.empty((0, N_SERIES))
-        t = i * own                     # the vehicle's own tables, or the shared row 0
-        run(dt, target, route, params[i], mspd[t], mtrq[t], meff[t], mgen[t], osoc[t], ov[t],
-            dsoc, dv, forward, kp, ki, summaries[i], speed, dummy, keep)
-
-
-@njit(cache=True, error_model="numpy")
-def _many_flags(mspd, summaries):
-    """(each vehicle has its own row of the tables, keep no series) for the loops over vehicles.
-
-    The tables hold one row when no vehicle has its own efficiency map or OCV curve; ``keep`` is
-    False computed at run time rather than written as a constant, so that :func:`run` is called
-    with the very argument types of the single-vehicle calls and compiled once (a literal False
-    would compile a second specialization of the whole step)."""
-    return mspd.shape[0] > 1, summaries.shape[0] < 0
-
-
-
-@njit(cache=True, error_model="numpy")
-def road_load_coefficients(p):
-    """(F0, F1, F2) of the vehicle's road load on level ground in still air [N, N·s/m, N·s²/m²]
-    (SAE J2951's target coefficients)."""
-    if p.has_road_load > 0.0:
-        return p.road_load_a_n, p.road_load_b_n_per_mps, p.road_load_c_n_per_mps2
-    return p.rolling_force_n, 0.0, p.aero_n_per_mps2
+    """Drive k vehicles through the cycle in parallel, in groups of GROUP (:func:`run_group`);
+    one summary row each (no series)."""
+    n, k = dt.size + 1, params.shape[0]
+    own, keep = many_flags(mspd, summaries)
+    for b in prange((k + GROUP - 1) // GROUP):
+        speed = np.empty((min(GROUP, k - b * GROUP), n))
+        run_group(dt, target, route, params, b * GROUP, own, mspd, mtrq, meff, mgen, osoc, ov,
+                  dsoc, dv, forward, kp, ki, summaries, speed, keep)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def run_many_forward(time_s, dt, target, distance_m, route, params, mspd, mtrq, meff, mgen,
                      osoc, ov, dsoc, dv, kp, ki, terms, band, max_excursion_s, summaries,
                      quality, tolerance, lag):
-    """Drive k vehicles through the cycle with the forward driver, in parallel: the engine's
-    summary, the J2951 metrics (:func:`tractive.engine.kernels.j2951.j2951_into`), the tolerance
-    check (:func:`tractive.engine.kernels.tolerance.tolerance_into`) and the time missed, one row
+    """Drive k vehicles through the cycle with the forward driver, in parallel (in groups, as
+    :func:`run_many`): the engine's summary, the J2951 metrics
+    (:func:`tractive.engine.kernels.j2951.j2951_into`), the tolerance check
+    (:func:`tractive.engine.kernels.tolerance.tolerance_into`) and the time missed, one row
     each."""
-    n = dt.size + 1
-    own, keep = _many_flags(mspd, summaries)
-    forward = not keep                  # True, as a run-time value (see _many_flags)
-    for i in prange(params.shape[0]):
-        speed = np.empty(n)
-        dummy = np.empty((0, N_SERIES))
-        p = params[i]
-        t = i * own                     # the vehicle's own tables, or the shared row 0
-        run(dt, target, route, p, mspd[t], mtrq[t], meff[t], mgen[t], osoc[t], ov[t], dsoc, dv,
-            forward, kp, ki, summaries[i], speed, dummy, keep)
-        f0, f1, f2 = road_load_coefficients(p)
-        j2951_into(quality[i], terms, time_s, target, speed, f0, f1, f2, p.mass_kg)
-        tolerance_into(tolerance[i], band, time_s, target, speed, max_excursion_s)
-        lag[i] = time_lag(time_s, target, distance_m, summaries[i, 0])
+    n, k = dt.size + 1, params.shape[0]
+    own, keep = many_flags(mspd, summaries)
+    forward = not keep                  # True, as a run-time value (see many_flags)
+    for b in prange((k + GROUP - 1) // GROUP):
+        speed = np.empty((min(GROUP, k - b * GROUP), n))
+        run_group(dt, target, route, params, b * GROUP, own, mspd, mtrq, meff, mgen, osoc, ov,
+                  dsoc, dv, forward, kp, ki, summaries, speed, keep)
+        for q in range(speed.shape[0]):
+            i = b * GROUP + q
+            p = params[i]
+            f0, f1, f2 = road_load_coefficients(p)
+            j2951_into(quality[i], terms, time_s, target, speed[q], f0, f1, f2, p.mass_kg)
+            tolerance_into(tolerance[i], band, time_s, target, speed[q], max_excursion_s)
+            lag[i] = time_lag(time_s, target, distance_m, summaries[i, 0])
 
 
 J2951_SIZE = N_J2951

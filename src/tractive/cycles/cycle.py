@@ -223,12 +223,12 @@ class DriveCycle:
         rise = self.step_distance_m * np.sin(np.arctan(self.step_grade))
         return _ro(np.concatenate(([0.0], np.cumsum(rise))))
 
-    @property
+    @cached_property
     def duration_s(self) -> float:
         """Duration, last time minus first [s]."""
         return float(self.time_s[-1] - self.time_s[0])
 
-    @property
+    @cached_property
     def total_distance_m(self) -> float:
         """Distance driven over the whole cycle [m]."""
         return float(self.distance_m[-1])

@@ -7,7 +7,7 @@ step's SOC to the next (the OCV segment, V_oc, the window's bounds, the square r
 current, the SOC) that one vehicle runs at the latency of that chain, with the core's other units
 idle. Several vehicles driving the same cycle have independent chains: here :data:`GROUP` of them
 take step j one after the other, then step j + 1, so that the core runs their chains side by
-side. The four lanes are written out, each vehicle's state a tuple of values the compiler keeps in
+side. The two lanes are written out, each vehicle's state a tuple of values the compiler keeps in
 registers: a loop over the group's vehicles, their state in arrays and the views of their OCV
 curves made at every step, ran no faster than one vehicle at a time (a step is some 250
 instructions, about what the core holds in flight: the next vehicle's chain has to start within
@@ -36,7 +36,7 @@ from .tablestep import table_step
 
 #: Vehicles stepped side by side (the lanes of :func:`lockstep`; the last group of a call may hold
 #: fewer)
-GROUP = 4
+GROUP = 2
 
 #: A vehicle's state in the group (:func:`group_start`, :func:`lockstep`): the step where it left
 #: the lockstep (−1 while in it; the cycle's steps when it never left), the SOC [-], its OCV
@@ -176,7 +176,7 @@ def lane_end(state, lane, a, m, integ):
 def lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed):
     """Step the group's vehicles side by side while each takes its steps from its table.
 
-    Four lanes, written out (each lane's state in registers; a group of fewer vehicles leaves
+    Two lanes, written out (each lane's state in registers; a group of fewer vehicles leaves
     the last lanes idle), each lane's step the loop's (:func:`lane_step`).
 
     Parameters
@@ -197,11 +197,9 @@ def lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed):
     m = dt.size
     a0, o0, c0, t0, v0 = lane_of(state, ocv, const, tab, speed, 0, target)
     a1, o1, c1, t1_, v1 = lane_of(state, ocv, const, tab, speed, 1, target)
-    a2, o2, c2, t2, v2 = lane_of(state, ocv, const, tab, speed, 2, target)
-    a3, o3, c3, t3, v3 = lane_of(state, ocv, const, tab, speed, 3, target)
     integ = 0.0
     for j in range(m):
-        if not (a0[0] or a1[0] or a2[0] or a3[0]):
+        if not (a0[0] or a1[0]):
             break
         d = dt[j]
         inv_d = 1.0 / d
@@ -223,14 +221,11 @@ def lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed):
         demand = v_des == t1
         a0 = lane_step(a0, j, d, inv_d, t1, demand, integ, o0, c0, t0, v0)
         a1 = lane_step(a1, j, d, inv_d, t1, demand, integ, o1, c1, t1_, v1)
-        a2 = lane_step(a2, j, d, inv_d, t1, demand, integ, o2, c2, t2, v2)
-        a3 = lane_step(a3, j, d, inv_d, t1, demand, integ, o3, c3, t3, v3)
         if forward and not stopped:
             integ += err * d
     lane_end(state, 0, a0, m, integ)
     lane_end(state, 1, a1, m, integ)
-    lane_end(state, 2, a2, m, integ)
-    lane_end(state, 3, a3, m, integ)
+
 
 @njit(cache=True, error_model="numpy")
 def many_flags(mspd, summaries):

@@ -94,3 +94,33 @@ def test_ocv_integral_exact_for_piecewise_linear():
     # a kink at 0.5 (300 → 350 → 360): exact trapezoids on both sides
     expected = 0.5 * (300 + 350) / 2 + 0.5 * (350 + 360) / 2
     assert ocv_integral(0.0, 1.0, [0.0, 0.5, 1.0], [300.0, 350.0, 360.0]) == pytest.approx(expected)
+
+
+@given(st.floats(-200_000, 200_000), st.floats(200, 800), st.floats(0.0, 0.5),
+       st.floats(1e-9, 1e-3))
+def test_engine_battery_current_is_the_same_root(power, ocv, resistance, soc_per_amp):
+    """The engine's current (kernels.battery.battery_current): (V − √(V² − 4RP))/(2R) where
+    4R|P| > 1e-4·V², 2P/(V + √…) below and for R = 0 — the same root as the numpy function, to
+    the first form's cancellation (≤ 2ε·V²/(4R|P|) ≤ 4.4e-12 relative), and the SOC it takes."""
+    from tractive.engine.kernels.battery import battery_current as engine_current
+
+    expected, ok = battery_current(power, ocv, resistance)
+    if not ok:
+        return
+    current, dsoc = engine_current(power, ocv, resistance, soc_per_amp)
+    assert current == pytest.approx(float(expected), rel=1e-11, abs=1e-12)
+    assert ocv * current - resistance * current**2 == pytest.approx(power, rel=1e-9, abs=1e-6)
+    assert dsoc == pytest.approx(current * soc_per_amp, rel=1e-15, abs=0.0)
+
+
+def test_engine_battery_current_on_both_sides_of_its_switch():
+    """Hand values: 36 kW at 360 V behind 0.1 Ω (4RP/V² = 0.111: the first form) and 3 W
+    (9.3e-6: the second); both solve R·I² − V·I + P = 0."""
+    from tractive.engine.kernels.battery import battery_current as engine_current
+
+    for power in (36_000.0, 3.0):
+        i, _ = engine_current(power, 360.0, 0.1, 1.0)
+        exact = 2.0 * power / (360.0 + np.sqrt(360.0**2 - 0.4 * power))   # no cancellation
+        assert i == pytest.approx(exact, rel=1e-12)
+        assert 0.1 * i * i - 360.0 * i + power == pytest.approx(0.0, abs=1e-9)
+    assert engine_current(36_000.0, 360.0, 0.0, 1.0)[0] == 100.0     # R = 0: P/V

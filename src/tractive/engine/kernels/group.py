@@ -18,10 +18,11 @@ Each vehicle of a group stays in the lockstep while the loop
 usable (a level route, no weather, no series kept), the car is on the trace (it is, by
 induction: every step taken from the table ends at the cycle's next speed), its driver demands
 the cycle's next speed, the row's class is ≥ 0 and the battery's bounds hold. On the trace the
-forward driver's speed error is 0, so its integrator and its demand are the same for every
-vehicle of the group: they are computed once per step, by the loop's expressions. At the first
+forward driver's speed error is 0: its integrator stays 0 and, its gains finite (K_p > 0,
+K_i ≥ 0), it demands exactly the cycle's next speed, as the backward driver does; so the lockstep
+is the same for both models and a vehicle leaves it with the integrator at 0. At the first
 step where any of these fails the vehicle leaves the group with its state (the step, its SOC and
-OCV segment, its position, the driver's integrator, the depleted flag; its speed is the cycle's)
+OCV segment, its position, the depleted flag; its speed is the cycle's)
 and the loop drives it alone from that step on, exactly as it would have had it driven the
 vehicle from the start: the same operations in the same order, so the same numbers bit for bit.
 """
@@ -40,11 +41,10 @@ GROUP = 2
 
 #: A vehicle's state in the group (:func:`group_start`, :func:`lockstep`): the step where it left
 #: the lockstep (−1 while in it; the cycle's steps when it never left), the SOC [-], its OCV
-#: segment, the position [m], the forward driver's integrator [m], the depleted flag, whether the
-#: table is used (1) or not (0)
-STATE = ("start", "soc", "segment", "position_m", "integrator_m", "depleted", "table")
+#: segment, the position [m], the depleted flag, whether the table is used (1) or not (0)
+STATE = ("start", "soc", "segment", "position_m", "depleted", "table")
 N_STATE = len(STATE)
-S_START, S_SOC, S_SEG, S_X, S_INTEG, S_DEPLETED, S_TABLE = range(N_STATE)
+S_START, S_SOC, S_SEG, S_X, S_DEPLETED, S_TABLE = range(N_STATE)
 
 #: A vehicle's battery constants in the group: R [Ω], Q [C], 1/Q [1/C], the SOC window [-], the
 #: OCV energy at its ends [V], the most discharge and charge power [W], the auxiliaries [W], the
@@ -114,33 +114,33 @@ def group_start(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc
             tr.trace_table(dt, target, p, mspd[t], mtrq[t], meff[t], mgen[t], tab[q])
         s = state[q]
         s[S_START] = -1.0 if table else 0.0
-        s[S_SOC], s[S_SEG], s[S_X], s[S_INTEG] = p.soc_start, 0.0, 0.0, 0.0
+        s[S_SOC], s[S_SEG], s[S_X] = p.soc_start, 0.0, 0.0
         s[S_DEPLETED], s[S_TABLE] = 0.0, 1.0 if table else 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def lane_of(state, ocv, const, tab, speed, lane, target):
     """Lane *lane*'s vehicle (the group's last where the group holds fewer): its state
-    (in the lockstep, SOC, segment, position, depleted flag, the step where it left, the
-    integrator then), its OCV segments, battery constants, table and speeds."""
+    (in the lockstep, SOC, segment, position, depleted flag, the step where it left), its OCV
+    segments, battery constants, table and speeds."""
     q = min(lane, state.shape[0] - 1)
     s, c = state[q], const[q]
     nc = int(c[C_NC])
     on = lane < state.shape[0] and s[S_START] < 0.0
     if on:
         speed[q, 0] = target[0]
-    return ((on, s[S_SOC], int(s[S_SEG]), s[S_X], s[S_DEPLETED], 0, 0.0),
+    return ((on, s[S_SOC], int(s[S_SEG]), s[S_X], s[S_DEPLETED], 0),
             (ocv[q, 0, :nc], ocv[q, 1, :nc - 1], ocv[q, 2, :nc - 1], ocv[q, 3, :nc]),
             (c[C_RES], c[C_CAP], c[C_INV_CAP], c[C_SOC_MIN], c[C_SOC_MAX], c[C_E_MIN],
              c[C_E_MAX], c[C_P_DIS], c[C_P_CHG], c[C_AUX]), tab[q], speed[q])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def lane_step(lane, j, d, inv_d, t1, demand, integ, segments, constants, tab, speed):
+def lane_step(lane, j, d, inv_d, t1, segments, constants, tab, speed):
     """Step j of a lane's vehicle from its table, as the loop would (its battery's bounds
     (:func:`~tractive.engine.kernels.battery.battery_window`), then
     :func:`~tractive.engine.kernels.tablestep.table_step`), or its leaving the lockstep."""
-    on, soc, seg, x, depleted, start, left_integ = lane
+    on, soc, seg, x, depleted, start = lane
     if not on:
         return lane
     cs, slope, icept, cum = segments
@@ -149,31 +149,30 @@ def lane_step(lane, j, d, inv_d, t1, demand, integ, segments, constants, tab, sp
         soc, seg, d, inv_d, res, cap, inv_cap, soc_min, e_min, soc_max, e_max, p_dis, p_chg_max,
         cs, slope, icept, cum)
     taken = False
-    if demand and tab[tr.T_CLASS, j] >= 0.0:
+    if tab[tr.T_CLASS, j] >= 0.0:
         taken, soc, depleted = table_step(
             tab, j, p_avail, p_chg, 0.0, soc, seg, v_oc, r_eff, p_avail == p_soc, p_soc, soc_min,
             depleted, d, res, cap, inv_cap, soc_min, soc_max, aux, cs, slope, icept)
     if taken:
         x += tab[tr.T_MOVED, j]
         speed[j + 1] = t1
-        return on, soc, seg, x, depleted, start, left_integ
-    return False, soc, seg, x, depleted, j, integ
+        return on, soc, seg, x, depleted, start
+    return False, soc, seg, x, depleted, j
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def lane_end(state, lane, a, m, integ):
+def lane_end(state, lane, a, m):
     """Write lane *lane*'s vehicle's state where it left the lockstep (m: it never did)."""
     if lane < state.shape[0] and state[lane, S_START] < 0.0:
-        on, soc, seg, x, depleted, start, left_integ = a
+        on, soc, seg, x, depleted, start = a
         s = state[lane]
         s[S_SOC], s[S_SEG], s[S_X], s[S_DEPLETED] = soc, float(seg), x, depleted
         s[S_START] = float(m) if on else float(start)
-        s[S_INTEG] = integ if on else left_integ
 
 
 # no reference counting (_nrt=False, as the loop): it allocates nothing
 @njit(cache=True, error_model="numpy", _nrt=False)
-def lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed):
+def lockstep(dt, target, tab, ocv, const, state, speed):
     """Step the group's vehicles side by side while each takes its steps from its table.
 
     Two lanes, written out (each lane's state in registers; a group of fewer vehicles leaves
@@ -183,8 +182,6 @@ def lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed):
     ----------
     dt, target : ndarray (m,), ndarray (m + 1,)
         Step durations [s] and the cycle's speeds [m/s].
-    forward, kp, ki : bool, float, float
-        The forward driver (PI, gains kp [1/s] and ki [1/s²]); else the backward one.
     tab, ocv, const : ndarray
         From :func:`group_start`; the battery's rows of *tab* (T_CHEM, T_LBATT, T_AUX) are
         written for every step taken (:func:`~tractive.engine.kernels.tablestep.table_step`).
@@ -197,34 +194,16 @@ def lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed):
     m = dt.size
     a0, o0, c0, t0, v0 = lane_of(state, ocv, const, tab, speed, 0, target)
     a1, o1, c1, t1_, v1 = lane_of(state, ocv, const, tab, speed, 1, target)
-    integ = 0.0
     for j in range(m):
         if not (a0[0] or a1[0]):
             break
         d = dt[j]
         inv_d = 1.0 / d
-        t1 = target[j + 1]
-        # the driver's demand on the trace, as the loop computes it (v = v_cycle,j)
-        err = 0.0
-        stopped = False
-        if forward:
-            err = target[j] - target[j]
-            kp_dt = min(kp * d, 1.0)
-            stopped = target[j] == 0.0 and t1 == 0.0
-            if stopped:
-                integ = 0.0
-            v_des = t1 - (1.0 - kp_dt) * err + ki * d * integ
-            if v_des < 0.0:
-                v_des = 0.0
-        else:
-            v_des = t1
-        demand = v_des == t1
-        a0 = lane_step(a0, j, d, inv_d, t1, demand, integ, o0, c0, t0, v0)
-        a1 = lane_step(a1, j, d, inv_d, t1, demand, integ, o1, c1, t1_, v1)
-        if forward and not stopped:
-            integ += err * d
-    lane_end(state, 0, a0, m, integ)
-    lane_end(state, 1, a1, m, integ)
+        t1 = target[j + 1]      # both drivers' demand on the trace (see the module)
+        a0 = lane_step(a0, j, d, inv_d, t1, o0, c0, t0, v0)
+        a1 = lane_step(a1, j, d, inv_d, t1, o1, c1, t1_, v1)
+    lane_end(state, 0, a0, m)
+    lane_end(state, 1, a1, m)
 
 
 @njit(cache=True, error_model="numpy")

@@ -561,14 +561,14 @@ def run_group(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc, 
     const, state = np.empty((g, gr.N_CONST)), np.empty((g, gr.N_STATE))
     gr.group_start(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc, ov, dsoc,
                    dv, keep, tab, ocv, const, state)
-    gr.lockstep(dt, target, forward, kp, ki, tab, ocv, const, state, speed)
+    gr.lockstep(dt, target, tab, ocv, const, state, speed)
     for q in range(g):
         i, t, s = i0 + q, (i0 + q) * own, state[q]
         nc = int(const[q, gr.C_NC])
         drive(dt, target, route, params[i], mspd[t], mtrq[t], meff[t], mgen[t], ocv[q, 0, :nc],
               ocv[q, 1, :nc - 1], ocv[q, 2, :nc - 1], ocv[q, 3, :nc], forward, kp, ki,
               summaries[i], speed[q], np.empty((0, N_SERIES)), keep, tab[q], s[gr.S_TABLE] > 0.0,
-              int(s[gr.S_START]), s[gr.S_SOC], int(s[gr.S_SEG]), s[gr.S_X], s[gr.S_INTEG],
+              int(s[gr.S_START]), s[gr.S_SOC], int(s[gr.S_SEG]), s[gr.S_X], 0.0,
               s[gr.S_DEPLETED])
 
 

@@ -21,9 +21,9 @@ def battery_current(p_bus, ocv, res, soc_per_amp):
         I = \frac{V - \sqrt{V^2 - 4RP}}{2R} = \frac{2P}{V + \sqrt{V^2 - 4RP}}.
 
     The first form where 4R|P| > 1e-4·V²: no divide after the square root on the chain from
-    one step's SOC to the next (1/(2R) needs only the segment's R, known early; −10 % of a step
-    of many vehicles, docs/benchmarks.md); below that it would cancel (a relative error of
-    2ε·V²/(4R|P|)) and the second is taken, as for R = 0 (I = P/V)."""
+    one step's SOC to the next (1/(2R) needs only the segment's R, known early; 6–15 % off a
+    vehicle's step in ``simulate_many``, docs/benchmarks.md); below that it would cancel (a
+    relative error of 2ε·V²/(4R|P|)) and the second is taken, as for R = 0 (I = P/V)."""
     disc = ocv * ocv - 4.0 * res * p_bus
     if disc < 0.0:
         disc = 0.0

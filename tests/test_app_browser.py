@@ -143,17 +143,18 @@ def test_malformed_cycle_upload_gives_a_message(page, server, tmp_path):
         assert r.read() == b"ok"                     # still serving
 
 
-@pytest.mark.parametrize("typed", ["", "-5", "1e9", "fast"])
-def test_bad_target_speed_gives_a_message(page, typed):
+def test_bad_target_speed_gives_a_message(page):
     page.get_by_role("tab", name="Dynamic equation").click()
     box = page.get_by_label("Target speed [km/h]")
     box.wait_for(timeout=WAIT_MS)
-    box.fill(typed)
-    box.press("Enter")        # Streamlit commits a text input on Enter (or when it loses focus)
     alert = page.locator('[data-testid="stAlert"]').filter(has_text="target speed")
-    alert.first.wait_for(timeout=WAIT_MS)
-    assert "expected a number" in alert.first.inner_text()
-    assert "Traceback" not in page.content()
+    for typed in ["", "-5", "1e9", "fast"]:
+        box.fill(typed)
+        box.press("Enter")    # Streamlit commits a text input on Enter (or when it loses focus)
+        shown = f"target speed = {typed!r}" if typed in ("", "fast") else f"= {typed}:"
+        alert.filter(has_text=shown).first.wait_for(timeout=WAIT_MS)
+        assert "expected a number" in alert.first.inner_text(), typed
+        assert "Traceback" not in page.content()
 
 
 def test_choosing_a_preset_moves_the_sliders_and_the_numbers(page):

@@ -18,11 +18,10 @@ from streamlit.testing.v1 import AppTest
 SCRIPT = """
 import matplotlib
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import streamlit as st
 from tractive import load_vehicle
 from tractive.app.sizing_tab import render
-render(st, load_vehicle("lecture"), plt)
+render(st, load_vehicle("lecture"))
 """
 
 

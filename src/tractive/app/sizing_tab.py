@@ -12,6 +12,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..vehicle.params import Vehicle, vehicle_from_dict
+from .figures import show_plot
 
 __all__ = ["render"]
 
@@ -73,7 +74,7 @@ def _number(st, text: str, label: str, low: float, high: float) -> float | None:
     return value
 
 
-def render(st, car: Vehicle, plt) -> None:
+def render(st, car: Vehicle) -> None:
     """Draw the Sizing tab for *car* (the base vehicle) with Streamlit module *st*."""
     from ..studies.sizing import header_lines, vehicle_toml
 
@@ -127,10 +128,7 @@ def render(st, car: Vehicle, plt) -> None:
                f"kg ({s['battery_mass_change_kg']:+.0f} kg battery). Every target checked on "
                "the sized car with the performance and range functions:")
     st.dataframe(result.to_dataframe(), hide_index=True)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-    result.plot(ax=axes)
-    st.pyplot(fig)
-    plt.close(fig)
+    show_plot(st, lambda axes: result.plot(ax=axes), (12, 4.8), (1, 2))
     st.download_button("Download the sized vehicle file (TOML)",
                        vehicle_toml(result.vehicle, header_lines(result)), "sized.toml",
                        "application/toml")
@@ -146,8 +144,5 @@ def render(st, car: Vehicle, plt) -> None:
         st.error(f"error: {exc}")
         return
     n = len(study.panels)
-    fig, axes = plt.subplots(1, n, figsize=(3.4 * n + 1, 3.6))
-    study.plot(ax=axes)
-    st.pyplot(fig)
-    plt.close(fig)
+    show_plot(st, lambda axes: study.plot(ax=axes), (3.4 * n + 1, 3.6), (1, n))
     st.dataframe(study.to_dataframe(), hide_index=True)

@@ -23,6 +23,7 @@ import pandas as pd
 import streamlit as st
 
 import tractive
+from tractive.app.figures import show_plot
 from tractive.app.sizing_tab import render as render_sizing
 from tractive.app.widgets import SLIDERS, changed, slider_range, slider_values, vehicle_updates
 from tractive.cycles import cycle_names, read_cycle_csv
@@ -177,23 +178,21 @@ effort_tab, accel_tab, cycle_tab, perf_tab, range_tab, compare_tab, sizing_tab =
     TABS, key="tab", on_change="rerun")
 speeds = tractive.speed_grid(120.0, 1.0) * KMH_TO_MPS
 
-import matplotlib.pyplot as plt  # noqa: E402  (after the page is set up)
-
 # --- the lecture's power-against-speed study ---------------------------------------------------
 with effort_tab:
     if effort_tab.open:
         study = tractive.tractive_effort(car, speeds, theta)
-        fig, ax = plt.subplots(figsize=(8, 4))
-        study.plot(ax=ax)
         if car.road_load is None:
             aero = f"C_D = {car.body.drag_coefficient:g}, A = {car.body.frontal_area_m2:g} m²"
         else:
             aero = "coastdown coefficients"
-        ax.set_title(f"{car.name}: θ = {grade_deg:g}°, wind {wind_kmh:g} km/h, {aero}",
-                     fontsize=9)
-        fig.tight_layout()
-        st.pyplot(fig)
-        plt.close(fig)
+
+        def draw_effort(ax) -> None:
+            study.plot(ax=ax)
+            ax.set_title(f"{car.name}: θ = {grade_deg:g}°, wind {wind_kmh:g} km/h, {aero}",
+                         fontsize=9)
+
+        show_plot(st, draw_effort, (8, 4), layout=True)
         st.download_button("Download the curves (CSV)", study.to_dataframe().to_csv(index=False),
                            "tractive_effort.csv", "text/csv")
 
@@ -221,11 +220,8 @@ with accel_tab:
                            "is where this constant torque balances drag: it ignores the motor's "
                            "power and speed limits, so it can exceed the top speed of the "
                            "Performance tab.")
-                fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-                run.plot(ax=axes)
-                fig.tight_layout()
-                st.pyplot(fig)
-                plt.close(fig)
+                show_plot(st, lambda axes: run.plot(ax=axes), (8, 7), (3, 1), layout=True,
+                          sharex=True)
                 st.download_button("Download the run (CSV)", run.to_dataframe().to_csv(index=False),
                                    "tractive_accel.csv", "text/csv")
 
@@ -246,10 +242,7 @@ with perf_tab:
             st.caption(f"Top speed limited by {p['top_speed_limited_by']}; start grade limited by "
                        f"{p['start_grade_limited_by']}; on level ground in still air "
                        "(tractive performance gives the same numbers).")
-            fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-            perf.plot(ax=axes)
-            st.pyplot(fig)
-            plt.close(fig)
+            show_plot(st, lambda axes: perf.plot(ax=axes), (12, 4.8), (1, 2))
 
 # --- range -------------------------------------------------------------------------------------
 with range_tab:
@@ -279,12 +272,12 @@ with range_tab:
                 st.metric(f"Range repeating {repeat_name} [km]", f"{r['range_repeat_km']:.0f}")
                 st.caption(f"{r['repeat_cycles_driven']:.1f} cycles until the SOC reaches soc_min; "
                            f"{r['range_repeat_difference_percent']:+.2f} % against the division.")
-                fig, axes = plt.subplots(1, 2, figsize=(12, 3.6))
-                epa.plot(ax=axes[0])
-                rep.plot(ax=axes[1])
-                fig.tight_layout()
-                st.pyplot(fig)
-                plt.close(fig)
+
+                def draw_range(axes) -> None:
+                    epa.plot(ax=axes[0])
+                    rep.plot(ax=axes[1])
+
+                show_plot(st, draw_range, (12, 3.6), (1, 2), layout=True)
 
 # --- a drive cycle -----------------------------------------------------------------------------
 with cycle_tab:
@@ -325,10 +318,7 @@ with cycle_tab:
                            f"{s['distance_m'] / 1000:.2f} km; range = usable energy "
                            f"({car.battery.usable_energy_kwh:g} kWh) / battery consumption "
                            "(tractive.studies.range.cycle_range).")
-                fig, axes = plt.subplots(2, 2, figsize=(10, 6.5))
-                result.plot(ax=axes)
-                st.pyplot(fig)
-                plt.close(fig)
+                show_plot(st, lambda axes: result.plot(ax=axes), (10, 6.5), (2, 2))
                 buf = io.StringIO()
                 result.to_dataframe().to_csv(buf, index=False)
                 st.download_button("Download the time series (CSV)", buf.getvalue(),
@@ -356,26 +346,28 @@ with compare_tab:
                 names = [c.name for c in cars]
                 header, *body = comparison_rows(names, numbers)
                 st.dataframe(pd.DataFrame(body, columns=header), hide_index=True)
-                fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-                for i, c in enumerate(cars):
+                curves = []
+                for c in cars:
                     eff = tractive.tractive_effort(c, speeds, theta)
-                    axes[0].plot(speeds * MPS_TO_KMH, eff.power_w(eff.force_total_n) / 1000,
-                                 color=f"C{i}", label=c.name)
                     diagram = _performance(_vehicle_key(c)).diagram()
-                    axes[1].plot(diagram["speed_kmh"], diagram["force_max_n"] / 1000, color=f"C{i}",
-                                 label=c.name)
-                axes[0].set(xlabel="Speed [km/h]", ylabel="P_TE [kW]",
-                            title="Road-load power at steady speed")
-                axes[1].set(xlabel="Speed [km/h]", ylabel="Force [kN]",
-                            title="Most force at the wheels")
-                for a in axes:
-                    a.grid(True, alpha=0.3)
-                    a.legend(fontsize=8, frameon=False)
-                fig.tight_layout()
-                st.pyplot(fig)
-                plt.close(fig)
+                    curves.append((c.name, eff.power_w(eff.force_total_n) / 1000,
+                                   diagram["speed_kmh"], diagram["force_max_n"] / 1000))
+
+                def draw_compare(axes) -> None:
+                    for i, (label, power_kw, diagram_kmh, force_kn) in enumerate(curves):
+                        axes[0].plot(speeds * MPS_TO_KMH, power_kw, color=f"C{i}", label=label)
+                        axes[1].plot(diagram_kmh, force_kn, color=f"C{i}", label=label)
+                    axes[0].set(xlabel="Speed [km/h]", ylabel="P_TE [kW]",
+                                title="Road-load power at steady speed")
+                    axes[1].set(xlabel="Speed [km/h]", ylabel="Force [kN]",
+                                title="Most force at the wheels")
+                    for a in axes:
+                        a.grid(True, alpha=0.3)
+                        a.legend(fontsize=8, frameon=False)
+
+                show_plot(st, draw_compare, (12, 4.2), (1, 2), layout=True)
 
 # --- sizing: the motor, gear and battery for targets, and the trade-offs (tractive.app.sizing_tab)
 with sizing_tab:
     if sizing_tab.open:
-        render_sizing(st, car, plt)
+        render_sizing(st, car)

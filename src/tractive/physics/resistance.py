@@ -124,13 +124,17 @@ def resistive_forces(
         p.mass_kg, p.rolling_resistance_coefficient, theta, p.gravity_mps2, v
     )
     aero = aerodynamic_drag_force(v, p.drag_coefficient, p.frontal_area_m2, rho, wind)
-    if np.any(p.has_road_load):
+    if np.asarray(p.has_road_load).any():
         rl_rolling, rl_aero = road_load_force(
             v, p.road_load_a_n, p.road_load_b_n_per_mps, p.road_load_c_n_per_mps2, wind, theta
         )
         rolling = np.where(p.has_road_load, rl_rolling, rolling)
         aero = np.where(p.has_road_load, rl_aero, aero)
-    shape = np.broadcast_shapes(rolling.shape, fg.shape, aero.shape)
+    if np.shape(rolling) == np.shape(fg) == np.shape(aero):
+        # the common case (and the scalar one, at each step of an integration): the terms are
+        # new float arrays of one shape already, so no broadcast copies
+        return ResistiveForces(np.asarray(rolling), np.asarray(fg), np.asarray(aero))
+    shape = np.broadcast_shapes(np.shape(rolling), np.shape(fg), np.shape(aero))
     return ResistiveForces(
         np.broadcast_to(rolling, shape).astype(float),
         np.broadcast_to(fg, shape).astype(float),

@@ -302,7 +302,6 @@ def traction_limited_force(
     # the bounds of the driven load, N_d = 0 and N_d = m g cos θ: F − m_drv (F − F_res)/m_eq = μN
     free = 1.0 - mdrv / meq
     upper = (mu * weight_normal - mdrv / meq * res) / free
-    with np.errstate(divide="ignore", invalid="ignore"):
-        force = np.where(denominator > 0.0, numerator / np.where(denominator > 0, denominator, 1),
-                         upper)
-    return np.clip(np.minimum(force, upper), 0.0, None)
+    lifts = ~(denominator > 0.0)         # no divide where the denominator vanishes
+    force = np.where(lifts, upper, numerator / np.where(lifts, 1.0, denominator))
+    return np.maximum(np.minimum(force, upper), 0.0)

@@ -76,6 +76,11 @@ def p_ad_kw(car) -> float:
     return float(e.power_w(e.force_aero_n)[0]) / 1000
 
 
+def p_te_kw(car) -> float:
+    e = tractive.tractive_effort(car, np.array([100.0 * KMH_TO_MPS]), 0.0)
+    return float(e.power_w(e.force_total_n)[0]) / 1000
+
+
 @functools.cache
 def _udds(car) -> float:
     return cycle_range(car, "udds").summary["consumption_battery_wh_per_km"]
@@ -203,8 +208,11 @@ def test_road_load_vehicle_turns_off_the_sliders_it_replaces():
 
 
 def test_each_slider_sets_its_parameter():
-    at = show(_app(), "Drive cycle: energy and range")
+    # moved on the tab with nothing to draw until a vehicle is chosen: each move reruns the
+    # script for the headline numbers only; the drive cycle follows once, with every slider moved
+    at = show(_app(), "Compare vehicles")
     base = tractive.load_vehicle(None)
+    moved = {}
     for spec in SLIDERS:
         if spec.key == "battery":
             continue                         # the range test below moves it
@@ -215,9 +223,13 @@ def test_each_slider_sets_its_parameter():
         updates = vehicle_updates(base, {spec.key: new})
         assert list(updates) == [spec.parameter]
         assert updates[spec.parameter] == pytest.approx(new / spec.scale, rel=1e-12)
+        moved[spec.key] = new
+        assert {k: sliders(at)[k] for k in moved} == moved           # the others kept theirs
         # every slider moved so far, together
         car = base.with_updates(vehicle_updates(base, sliders(at)))
-        assert_numbers_are_of(at, car, tabs=("cycle",))
+        assert_numbers_are_of(at, car, tabs=())
+        assert metric(at, "P_TE at 100 km/h [kW]") == pytest.approx(p_te_kw(car), abs=6e-4)
+    assert_numbers_are_of(at, car, tabs=("cycle",))
 
 
 def test_battery_slider_sets_the_range():

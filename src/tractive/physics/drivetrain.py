@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .values import as_float
+
 __all__ = [
     "clip_motor_torque",
     "equivalent_mass",
@@ -35,17 +37,17 @@ Array = NDArray[np.float64]
 
 def wheel_speed(speed_mps: ArrayLike, wheel_radius_m: ArrayLike) -> Array:
     r"""Angular speed of the wheels ω_W = v/r [rad/s]."""
-    return np.asarray(speed_mps, dtype=float) / np.asarray(wheel_radius_m, dtype=float)
+    return as_float(speed_mps) / as_float(wheel_radius_m)
 
 
 def wheel_torque(tractive_force_n: ArrayLike, wheel_radius_m: ArrayLike) -> Array:
     r"""Torque at the driven axle T_W = F_TE·r [N·m]."""
-    return np.asarray(tractive_force_n, dtype=float) * np.asarray(wheel_radius_m, dtype=float)
+    return as_float(tractive_force_n) * as_float(wheel_radius_m)
 
 
 def motor_speed(wheel_speed_radps: ArrayLike, gear_ratio: ArrayLike) -> Array:
     r"""Angular speed of the motor shaft ω_M = G·ω_W [rad/s]."""
-    return np.asarray(wheel_speed_radps, dtype=float) * np.asarray(gear_ratio, dtype=float)
+    return as_float(wheel_speed_radps) * as_float(gear_ratio)
 
 
 def motor_torque_from_wheel_torque(
@@ -63,9 +65,9 @@ def motor_torque_from_wheel_torque(
               T_W\,\eta_g / G   & T_W < 0 \text{ (the wheels drive the motor)}
               \end{cases}
     """
-    t = np.asarray(wheel_torque_nm, dtype=float)
-    g = np.asarray(gear_ratio, dtype=float)
-    eta = np.asarray(gear_efficiency, dtype=float)
+    t = as_float(wheel_torque_nm)
+    g = as_float(gear_ratio)
+    eta = as_float(gear_efficiency)
     return np.where(t >= 0.0, t / (g * eta), t * eta / g)
 
 
@@ -77,9 +79,9 @@ def wheel_torque_from_motor_torque(
     The inverse of :func:`motor_torque_from_wheel_torque`:
     T_W = G·η_g·T_M when motoring (T_M ≥ 0), G·T_M/η_g when generating.
     """
-    t = np.asarray(motor_torque_nm, dtype=float)
-    g = np.asarray(gear_ratio, dtype=float)
-    eta = np.asarray(gear_efficiency, dtype=float)
+    t = as_float(motor_torque_nm)
+    g = as_float(gear_ratio)
+    eta = as_float(gear_efficiency)
     return np.where(t >= 0.0, t * g * eta, t * g / eta)
 
 
@@ -93,8 +95,8 @@ def reflected_inertia(
     (lecture 12, "Using energy balance": ½J_Mω_M² = ½J_axleω_axle², with the gear loss carried by
     the motor).
     """
-    g = np.asarray(gear_ratio, dtype=float)
-    return g * g * np.asarray(motor_inertia_kgm2, dtype=float) / np.asarray(gear_efficiency, float)
+    g = as_float(gear_ratio)
+    return g * g * as_float(motor_inertia_kgm2) / as_float(gear_efficiency)
 
 
 def equivalent_mass(
@@ -112,11 +114,11 @@ def equivalent_mass(
     the denominator of the lecture's dynamic equation (its m + G²J_m/(η_g r²), with the wheels'
     own inertia added).
     """
-    r = np.asarray(wheel_radius_m, dtype=float)
-    j = np.asarray(wheel_inertia_kgm2, dtype=float) + reflected_inertia(
+    r = as_float(wheel_radius_m)
+    j = as_float(wheel_inertia_kgm2) + reflected_inertia(
         motor_inertia_kgm2, gear_ratio, gear_efficiency
     )
-    return np.asarray(mass_kg, dtype=float) + j / (r * r)
+    return as_float(mass_kg) + j / (r * r)
 
 
 def tractive_force_from_motor_torque(
@@ -136,7 +138,7 @@ def tractive_force_from_motor_torque(
     (lecture 12, "Dynamic Equation": the term (G/r)·η_g·T_M of the dynamic equation).
     """
     return wheel_torque_from_motor_torque(motor_torque_nm, gear_ratio, gear_efficiency) / (
-        np.asarray(wheel_radius_m, dtype=float)
+        as_float(wheel_radius_m)
     )
 
 
@@ -190,13 +192,13 @@ def max_motor_torque(
     ndarray
         T_max(ω) ≥ 0 [N·m].
     """
-    w = np.abs(np.asarray(motor_speed_radps, dtype=float))
-    t_peak = np.asarray(peak_torque_nm, dtype=float)
-    p_peak = np.asarray(peak_power_w, dtype=float)
+    w = np.abs(as_float(motor_speed_radps))
+    t_peak = as_float(peak_torque_nm)
+    p_peak = as_float(peak_power_w)
     with np.errstate(divide="ignore", over="ignore"):
         power_limited = np.where(w > 0.0, p_peak / np.where(w > 0.0, w, 1.0), np.inf)
     limit = np.minimum(t_peak, power_limited)
-    return np.where(w <= np.asarray(max_speed_radps, dtype=float), limit, 0.0)
+    return np.where(w <= as_float(max_speed_radps), limit, 0.0)
 
 
 def clip_motor_torque(
@@ -209,4 +211,4 @@ def clip_motor_torque(
     r"""A requested motor torque limited to the envelope, −T_max(ω) ≤ T ≤ T_max(ω) [N·m]
     (see :func:`max_motor_torque`)."""
     limit = max_motor_torque(motor_speed_radps, peak_torque_nm, peak_power_w, max_speed_radps)
-    return np.clip(np.asarray(motor_torque_nm, dtype=float), -limit, limit)
+    return np.clip(as_float(motor_torque_nm), -limit, limit)

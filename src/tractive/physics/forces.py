@@ -28,6 +28,7 @@ from ..units import (
     LECTURE_GRAVITY_MPS2,
     STANDARD_GRAVITY_MPS2,
 )
+from .values import as_float
 
 __all__ = [
     "aerodynamic_drag_force",
@@ -54,7 +55,7 @@ def motion_direction(speed_mps: ArrayLike) -> Array:
 
     Rolling resistance and the constant coastdown term act against this direction.
     """
-    return np.where(np.asarray(speed_mps, dtype=float) < 0.0, -1.0, 1.0)
+    return np.where(as_float(speed_mps) < 0.0, -1.0, 1.0)
 
 
 def rolling_resistance_force(
@@ -89,13 +90,13 @@ def rolling_resistance_force(
     ndarray
         F_RR [N].
     """
-    m = np.asarray(mass_kg, dtype=float)
+    m = as_float(mass_kg)
     return (
         motion_direction(speed_mps)
-        * np.asarray(rolling_resistance_coefficient, dtype=float)
+        * as_float(rolling_resistance_coefficient)
         * m
-        * np.asarray(gravity_mps2, dtype=float)
-        * np.cos(np.asarray(grade_rad, dtype=float))
+        * as_float(gravity_mps2)
+        * np.cos(as_float(grade_rad))
     )
 
 
@@ -134,12 +135,12 @@ def road_load_force(
     (ndarray, ndarray)
         The rolling part and the aerodynamic part [N].
     """
-    v = np.asarray(speed_mps, dtype=float)
-    air = v + np.asarray(wind_speed_mps, dtype=float)
-    rolling = motion_direction(v) * np.asarray(a_n, dtype=float) * np.cos(
-        np.asarray(grade_rad, dtype=float)
-    ) + np.asarray(b_n_per_mps, dtype=float) * v
-    aero = np.asarray(c_n_per_mps2, dtype=float) * air * np.abs(air)
+    v = as_float(speed_mps)
+    air = v + as_float(wind_speed_mps)
+    rolling = motion_direction(v) * as_float(a_n) * np.cos(
+        as_float(grade_rad)
+    ) + as_float(b_n_per_mps) * v
+    aero = as_float(c_n_per_mps2) * air * np.abs(air)
     return rolling, aero
 
 
@@ -169,9 +170,9 @@ def grade_force(
         F_G [N].
     """
     return (
-        np.asarray(mass_kg, dtype=float)
-        * np.asarray(gravity_mps2, dtype=float)
-        * np.sin(np.asarray(grade_rad, dtype=float))
+        as_float(mass_kg)
+        * as_float(gravity_mps2)
+        * np.sin(as_float(grade_rad))
     )
 
 
@@ -208,12 +209,12 @@ def aerodynamic_drag_force(
     ndarray
         F_AD [N].
     """
-    air = np.asarray(speed_mps, dtype=float) + np.asarray(wind_speed_mps, dtype=float)
+    air = as_float(speed_mps) + as_float(wind_speed_mps)
     return (
         0.5
-        * np.asarray(air_density_kg_per_m3, dtype=float)
-        * np.asarray(drag_coefficient, dtype=float)
-        * np.asarray(frontal_area_m2, dtype=float)
+        * as_float(air_density_kg_per_m3)
+        * as_float(drag_coefficient)
+        * as_float(frontal_area_m2)
         * air
         * np.abs(air)
     )
@@ -236,7 +237,7 @@ def linear_acceleration_force(mass_kg: ArrayLike, acceleration_mps2: ArrayLike) 
     ndarray
         F_LA [N].
     """
-    return np.asarray(mass_kg, dtype=float) * np.asarray(acceleration_mps2, dtype=float)
+    return as_float(mass_kg) * as_float(acceleration_mps2)
 
 
 def rotational_acceleration_force(
@@ -264,14 +265,14 @@ def rotational_acceleration_force(
     ndarray
         F_AA [N].
     """
-    r = np.asarray(wheel_radius_m, dtype=float)
-    a = np.asarray(acceleration_mps2, dtype=float)
-    return np.asarray(inertia_kgm2, dtype=float) / (r * r) * a
+    r = as_float(wheel_radius_m)
+    a = as_float(acceleration_mps2)
+    return as_float(inertia_kgm2) / (r * r) * a
 
 
 def power(force_n: ArrayLike, speed_mps: ArrayLike) -> Array:
     r"""Power of a force at a speed, P = F·v [W] (the lecture's P_RR, P_G, P_AD, P_TE)."""
-    return np.asarray(force_n, dtype=float) * np.asarray(speed_mps, dtype=float)
+    return as_float(force_n) * as_float(speed_mps)
 
 
 # --- grade helpers -----------------------------------------------------------------------------
@@ -279,22 +280,22 @@ def power(force_n: ArrayLike, speed_mps: ArrayLike) -> Array:
 
 def grade_angle_from_degrees(grade_deg: ArrayLike) -> Array:
     """Road angle θ [rad] from degrees."""
-    return np.deg2rad(np.asarray(grade_deg, dtype=float))
+    return np.deg2rad(as_float(grade_deg))
 
 
 def grade_angle_from_percent(grade_percent: ArrayLike) -> Array:
     r"""Road angle θ [rad] from a grade in percent: θ = atan(p/100)."""
-    return np.arctan(np.asarray(grade_percent, dtype=float) / 100.0)
+    return np.arctan(as_float(grade_percent) / 100.0)
 
 
 def grade_angle_from_rise_run(rise_over_run: ArrayLike) -> Array:
     r"""Road angle θ [rad] from rise over run (a fraction, as cycle files give it): θ = atan(g)."""
-    return np.arctan(np.asarray(rise_over_run, dtype=float))
+    return np.arctan(as_float(rise_over_run))
 
 
 def grade_percent_from_angle(grade_rad: ArrayLike) -> Array:
     r"""Grade in percent, 100·tan θ, from the road angle θ [rad]."""
-    return 100.0 * np.tan(np.asarray(grade_rad, dtype=float))
+    return 100.0 * np.tan(as_float(grade_rad))
 
 
 # --- air ---------------------------------------------------------------------------------------
@@ -308,7 +309,7 @@ def pressure_at_altitude(altitude_m: ArrayLike) -> Array:
     with p₀ = 101 325 Pa, T₀ = 288.15 K, L = 0.0065 K/m (ICAO Standard Atmosphere, Doc 7488),
     valid below 11 km.
     """
-    h = np.asarray(altitude_m, dtype=float)
+    h = as_float(altitude_m)
     exponent = STANDARD_GRAVITY_MPS2 / (DRY_AIR_GAS_CONSTANT_J_PER_KGK * ISA_LAPSE_RATE_K_PER_M)
     return ISA_SEA_LEVEL_PRESSURE_PA * (
         1.0 - ISA_LAPSE_RATE_K_PER_M * h / ISA_SEA_LEVEL_TEMPERATURE_K
@@ -339,5 +340,5 @@ def air_density(
     ndarray
         ρ [kg/m³]; 1.2250 at ISA sea level.
     """
-    p = pressure_at_altitude(altitude_m) if pressure_pa is None else np.asarray(pressure_pa, float)
-    return p / (DRY_AIR_GAS_CONSTANT_J_PER_KGK * np.asarray(temperature_k, dtype=float))
+    p = pressure_at_altitude(altitude_m) if pressure_pa is None else as_float(pressure_pa)
+    return p / (DRY_AIR_GAS_CONSTANT_J_PER_KGK * as_float(temperature_k))

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .forces import aerodynamic_drag_force, grade_force, road_load_force, rolling_resistance_force
+from .values import as_float
 
 if TYPE_CHECKING:  # only for the annotations: the physics reads a vehicle by attribute
     from ..vehicle.params import Vehicle
@@ -114,11 +115,11 @@ def resistive_forces(
         ``rolling_n``, ``grade_n``, ``aero_n`` (and ``total_n``).
     """
     p = vehicle if isinstance(vehicle, ResistanceParams) else resistance_params(vehicle)
-    wind = p.wind_speed_mps if wind_speed_mps is None else np.asarray(wind_speed_mps, float)
-    rho = p.air_density_kg_per_m3 if air_density_kg_per_m3 is None else np.asarray(
-        air_density_kg_per_m3, float)
-    v = np.asarray(speed_mps, dtype=float)
-    theta = np.asarray(grade_rad, dtype=float)
+    wind = p.wind_speed_mps if wind_speed_mps is None else as_float(wind_speed_mps)
+    rho = p.air_density_kg_per_m3 if air_density_kg_per_m3 is None else as_float(
+        air_density_kg_per_m3)
+    v = as_float(speed_mps)
+    theta = as_float(grade_rad)
     fg = grade_force(p.mass_kg, theta, p.gravity_mps2)
     rolling = rolling_resistance_force(
         p.mass_kg, p.rolling_resistance_coefficient, theta, p.gravity_mps2, v

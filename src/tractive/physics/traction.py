@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..units import LECTURE_GRAVITY_MPS2
+from .values import as_float
 
 if TYPE_CHECKING:  # only for the annotations: the physics reads a vehicle by attribute
     from ..vehicle.params import Vehicle
@@ -99,13 +100,13 @@ def _weight_transfer(mass_kg: ArrayLike, cg_height_m: ArrayLike, wheelbase_m: Ar
 
     (Gillespie eqs. 2-2 and 2-3; the one place this is computed, for :func:`axle_loads` and
     :func:`driven_axle_load`)."""
-    m = np.asarray(mass_kg, dtype=float)
-    g = np.asarray(gravity_mps2, dtype=float)
-    theta = np.asarray(grade_rad, dtype=float)
+    m = as_float(mass_kg)
+    g = as_float(gravity_mps2)
+    theta = as_float(grade_rad)
     weight_normal = m * g * np.cos(theta)
-    transfer = (np.asarray(cg_height_m, float) / np.asarray(wheelbase_m, float)) * (
-        m * np.asarray(acceleration_mps2, float) + m * g * np.sin(theta)
-        + np.asarray(aero_force_n, float)
+    transfer = (as_float(cg_height_m) / as_float(wheelbase_m)) * (
+        m * as_float(acceleration_mps2) + m * g * np.sin(theta)
+        + as_float(aero_force_n)
     )
     return weight_normal, transfer
 
@@ -156,7 +157,7 @@ def axle_loads(
     weight_normal, transfer = _weight_transfer(mass_kg, cg_height_m, wheelbase_m,
                                                acceleration_mps2, grade_rad, aero_force_n,
                                                gravity_mps2)
-    front = weight_normal * np.asarray(front_static_fraction, float) - transfer
+    front = weight_normal * as_float(front_static_fraction) - transfer
     return front, weight_normal - front
 
 
@@ -206,10 +207,10 @@ def driven_rotating_mass(
     inertia G²J_M/η_g is that of :func:`tractive.physics.drivetrain.equivalent_mass` (the
     lecture's).
     """
-    r = np.asarray(wheel_radius_m, dtype=float)
-    rotor = (np.asarray(gear_ratio, dtype=float) ** 2 * np.asarray(motor_inertia_kgm2, float)
-             / np.asarray(gear_efficiency, dtype=float))
-    return (np.asarray(driven_wheel_share, float) * np.asarray(wheel_inertia_kgm2, float)
+    r = as_float(wheel_radius_m)
+    rotor = (as_float(gear_ratio) ** 2 * as_float(motor_inertia_kgm2)
+             / as_float(gear_efficiency))
+    return (as_float(driven_wheel_share) * as_float(wheel_inertia_kgm2)
             + rotor) / (r * r)
 
 
@@ -224,7 +225,7 @@ def vehicle_driven_rotating_mass(vehicle: Vehicle) -> float:
 def traction_limit(friction_coefficient: ArrayLike, normal_load_n: ArrayLike) -> Array:
     r"""Most longitudinal force the tires of an axle can pass to the road, F = μ·N [N]
     (Gillespie eq. 2-6; μ the peak tire–road friction coefficient)."""
-    return np.asarray(friction_coefficient, dtype=float) * np.asarray(normal_load_n, dtype=float)
+    return as_float(friction_coefficient) * as_float(normal_load_n)
 
 
 def traction_limited_force(
@@ -285,18 +286,18 @@ def traction_limited_force(
     ndarray
         F [N] ≥ 0.
     """
-    mu = np.asarray(friction_coefficient, dtype=float)
-    m = np.asarray(mass_kg, dtype=float)
-    meq = np.asarray(equivalent_mass_kg, dtype=float)
-    g = np.asarray(gravity_mps2, dtype=float)
-    theta = np.asarray(grade_rad, dtype=float)
-    hl = np.asarray(cg_height_m, float) / np.asarray(wheelbase_m, float)
+    mu = as_float(friction_coefficient)
+    m = as_float(mass_kg)
+    meq = as_float(equivalent_mass_kg)
+    g = as_float(gravity_mps2)
+    theta = as_float(grade_rad)
+    hl = as_float(cg_height_m) / as_float(wheelbase_m)
     s = layout.transfer_sign
-    mdrv = np.asarray(driven_rotating_mass_kg, dtype=float)
-    res = np.asarray(resistance_n, float)
+    mdrv = as_float(driven_rotating_mass_kg)
+    res = as_float(resistance_n)
     weight_normal = m * g * np.cos(theta)
     numerator = mu * (weight_normal * layout.static_fraction + s * hl * (
-        m * g * np.sin(theta) + np.asarray(aero_force_n, float) - m / meq * res)) \
+        m * g * np.sin(theta) + as_float(aero_force_n) - m / meq * res)) \
         - mdrv / meq * res
     denominator = 1.0 - (mdrv + s * mu * hl * m) / meq
     # the bounds of the driven load, N_d = 0 and N_d = m g cos θ: F − m_drv (F − F_res)/m_eq = μN

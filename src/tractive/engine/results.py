@@ -4,6 +4,7 @@ breakdown and the figures (:class:`CycleResult`, :class:`Series`, :func:`energy_
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -18,6 +19,11 @@ from .packing import compiled
 from .summary import SERIES_KEYS
 
 Array = NDArray[np.float64]
+
+#: Held while a :class:`Series` makes its rows or fills its limit columns on first read, so that
+#: threads reading one result (a cache shared by an app's sessions, a thread pool) make them once
+#: and never see a half-filled table.
+_MAKING = threading.RLock()
 
 _LIMIT_COLUMNS = frozenset({"force_drive_limit_n", "force_brake_limit_n",
                             "force_traction_limit_n", "normal_load_driven_n"})
@@ -52,10 +58,13 @@ class Series(Mapping[str, np.ndarray]):
 
     def _rows(self) -> np.ndarray:
         if self._table is None:
-            self._table = self._make()
-            self._make = None
-            if self._fill is None:
-                self._table.setflags(write=False)
+            with _MAKING:
+                if self._table is None:          # not made by another thread meanwhile
+                    table = self._make()
+                    if self._fill is None:
+                        table.setflags(write=False)
+                    self._table = table
+                    self._make = None
         return self._table
 
     def __getitem__(self, key: str) -> np.ndarray:
@@ -72,9 +81,11 @@ class Series(Mapping[str, np.ndarray]):
         :data:`tractive.engine.kernels.loop.SERIES_ROWS` (read-only), the limit columns filled."""
         table = self._rows()
         if self._fill is not None:
-            self._fill(table)
-            self._fill = None
-            table.setflags(write=False)
+            with _MAKING:
+                if self._fill is not None:       # not filled by another thread meanwhile
+                    self._fill(table)
+                    table.setflags(write=False)
+                    self._fill = None
         return table
 
     def __iter__(self) -> Iterator[str]:

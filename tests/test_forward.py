@@ -268,3 +268,20 @@ def test_cycle_cli_weak_car_forward(cli, tmp_path):
     run = cli("cycle", "--vehicle", "weak.toml", "--cycle", "us06", cwd=tmp_path)
     assert run.returncode == 0 and "outside the tolerance band" in run.stdout
     assert "J2951" in run.stdout
+
+
+@pytest.mark.parametrize("name", ["udds", "hwfet", "wltc_class3b", "us06"])
+def test_the_plotted_tolerance_band_is_the_band(name):
+    """The figure draws the band through its corners only: the same band (every dropped point
+    lies on the line through its neighbours kept), far fewer points."""
+    from tractive.engine.drivequality import tolerance_band
+    from tractive.engine.plotting import band_vertices
+
+    cycle = tractive.load_cycle(name)
+    grid, lo, hi = tolerance_band(cycle.time_s, cycle.speed_mps)
+    g, low, high = band_vertices(grid, lo, hi)
+    assert g[0] == grid[0] and g[-1] == grid[-1] and g.size < grid.size / 5
+    assert np.interp(grid, g, low) == pytest.approx(lo, abs=1e-6)        # m/s
+    assert np.interp(grid, g, high) == pytest.approx(hi, abs=1e-6)
+    few = np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.array([1.0, 2.0])
+    assert all(a is b for a, b in zip(band_vertices(*few), few, strict=True))

@@ -200,6 +200,28 @@ def plot_cycle(result, ax=None, kind: str = "overview"):
     return ax
 
 
+def band_vertices(grid: np.ndarray, lo: np.ndarray, hi: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The band's corners: the points of *grid* where *lo* or *hi* bends, and the ends.
+
+    The tolerance band is piecewise linear on its 10 Hz grid; the points in between its corners
+    lie on the straight lines joining them, so dropping them draws the same band. A UDDS band
+    keeps about a fifth of its 13 700 points (its SVG path was three quarters of the report's
+    cycle figure).
+    """
+    if grid.size < 3:
+        return grid, lo, hi
+    keep = np.ones(grid.size, dtype=bool)
+    step = np.diff(grid)
+    inner = np.zeros(grid.size - 2, dtype=bool)
+    for y in (lo, hi):
+        slope = np.diff(y) / step
+        scale = np.maximum(np.abs(slope[1:]), np.abs(slope[:-1]))
+        inner |= np.abs(slope[1:] - slope[:-1]) > 1e-9 * np.maximum(scale, 1.0)
+    keep[1:-1] = inner
+    return grid[keep], lo[keep], hi[keep]
+
+
 def drive_limit_n(result) -> np.ndarray:
     """The drive limit at the wheels at each sample [N], with the standstill limit where the car
     stands (the simulation leaves it at 0 there: nothing was asked of the drive)."""
@@ -254,7 +276,8 @@ def plot_forward(result, ax=None, kind: str = "overview"):
     s = result.series
     t = s["time_s"]
     if kind == "speed":
-        grid, lo, hi = tolerance_band(t, s["speed_target_mps"], result.tolerance_spec)
+        grid, lo, hi = band_vertices(*tolerance_band(t, s["speed_target_mps"],
+                                                     result.tolerance_spec))
         ax.fill_between(grid, lo * MPS_TO_KMH, hi * MPS_TO_KMH, color="0.85", lw=0,
                         label="tolerance band")
         ax.plot(t, s["speed_target_mps"] * MPS_TO_KMH, lw=0.8, color="k", label="demanded")

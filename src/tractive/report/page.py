@@ -54,8 +54,12 @@ class Section:
 
 
 def svg_text(draw: Callable[[Any], None], size: tuple[float, float] = (7.5, 4.0),
-         subplots: tuple[int, int] = (1, 1)) -> str:
-    """Draw on a new figure and return it as SVG text (text kept as text: small files)."""
+             subplots: tuple[int, int] = (1, 1), layout: bool = True) -> str:
+    """Draw on a new figure and return it as SVG text (text kept as text: small files).
+
+    *layout* False for a result's own ``plot``, which lays its figure out itself: a second
+    ``tight_layout`` would draw the figure once more for the same layout.
+    """
     import matplotlib
 
     from ..outputs import new_figure
@@ -63,7 +67,8 @@ def svg_text(draw: Callable[[Any], None], size: tuple[float, float] = (7.5, 4.0)
     with matplotlib.rc_context({"svg.fonttype": "none", "font.size": 9}):
         fig, ax = new_figure(size, subplots)
         draw(ax)
-        fig.tight_layout()
+        if layout:
+            fig.tight_layout()
         buf = io.StringIO()
         fig.savefig(buf, format="svg")
     text = buf.getvalue()

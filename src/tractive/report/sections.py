@@ -273,7 +273,7 @@ def cycle_section(cars: Sequence[Vehicle], cycles: Sequence[str], data: list[dic
             figures.append(Figure(
                 f"cycle_{name}", f"{name}: speed, force, power and SOC, and where the energy went",
                 caption, svg_text(lambda ax, r=result: r.plot(ax=ax), size=(10.0, 6.6),
-                              subplots=(2, 2))))
+                              subplots=(2, 2), layout=False)))
         qs = {name: _cycle_quantities(r.summary) for name, r in per.items()}
         rows: list[tuple[str, ...]] = [("quantity", *cycles)]
         for i, q in enumerate(qs[cycles[0]]):
@@ -515,7 +515,7 @@ def performance_section(cars: Sequence[Vehicle], data: list[dict[str, Any]], res
         result = results[0]
         figures = [Figure("performance", "The tractive-effort diagram and the full-throttle run",
                           caption, svg_text(lambda axes: result.plot(ax=axes), size=(11.0, 4.4),
-                                        subplots=(1, 2)))]
+                                        subplots=(1, 2), layout=False))]
     else:
         def one(axes, i, result) -> None:
             if isinstance(result, InputError):

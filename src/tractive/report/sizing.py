@@ -86,7 +86,8 @@ def sizing_section(car: Vehicle, data: dict[str, Any], targets=None, *,
         "battery, the tyres' traction limit) against the resistance on the target grades, with "
         "the top-speed target. Right: each target's achieved value as a share of the required "
         "one; red bars bind (100 %: just met).",
-        svg_text(lambda axes: result.plot(ax=axes), size=(11.0, 4.4), subplots=(1, 2)))]
+        svg_text(lambda axes: result.plot(ax=axes), size=(11.0, 4.4), subplots=(1, 2),
+                 layout=False))]
     if studies:
         runs = (
             ("battery", battery_study(car, default_values(car, "energy", REPORT_DESIGNS),
@@ -105,7 +106,8 @@ def sizing_section(car: Vehicle, data: dict[str, Any], targets=None, *,
             n = len(study.panels)
             figures.append(Figure(f"tradeoff_{kind}", f"Trade-off: {kind}", caption,
                                   svg_text(lambda axes, st=study: st.plot(ax=axes),
-                                       size=(3.2 * n + 1.0, 3.4), subplots=(1, n))))
+                                           size=(3.2 * n + 1.0, 3.4), subplots=(1, n),
+                                           layout=False)))
     intro = ("The smallest motor, gear and battery for the targets (tractive size), starting "
              "from this vehicle's body, tyres and motor technology")
     intro += (": here its own 0–100 km/h time, top speed and WLTP range, a round trip that "

@@ -24,6 +24,9 @@ def test_as_float_keeps_arrays_and_makes_scalars():
         y = as_float(x)
         assert isinstance(y, np.float64) and y == 3.0
     assert as_float(np.zeros((2, 3))).shape == (2, 3)
+    swapped = np.array([1.5, 2.5], dtype=">f8")     # float64 of the other byte order: converted
+    assert as_float(swapped).dtype == np.float64 and list(as_float(swapped)) == [1.5, 2.5]
+    assert as_float(True) == 1.0 and isinstance(as_float(True), np.float64)
 
 
 speeds = st.lists(st.floats(-10.0, 70.0, allow_nan=False), min_size=1, max_size=20)

@@ -606,3 +606,29 @@ def test_plots_take_one_axes_or_three():
         assert result.plot(ax=one) is one.figure and len(one.lines) >= 1
         with pytest.raises(InputError, match="2 axes given; expected one Axes or three"):
             result.plot(ax=Figure().subplots(2, 1))
+
+
+def test_a_given_resistance_is_used_and_checked():
+    """simulate_effort(resistance=...) integrates with the resistance it is given: the default's
+    own function gives the same run bit for bit, a doubled one a slower car."""
+    from tractive.physics.resistance import ResistiveForces, resistance_params
+
+    car = load_vehicle("lecture")
+    params = resistance_params(car)
+
+    def same(v):
+        return resistive_forces(params, v, 0.02, car.environment.wind_speed_mps)
+
+    def doubled(v):
+        return ResistiveForces(*(2.0 * np.asarray(f) for f in same(v)))
+
+    plain = simulate_effort(car, tractive_force_n=2500.0, grade_rad=0.02, target_mps=20.0)
+    given_same = simulate_effort(car, tractive_force_n=2500.0, grade_rad=0.02, target_mps=20.0,
+                                 resistance=same)
+    assert given_same.duration_s == plain.duration_s
+    assert np.array_equal(given_same.speed_mps, plain.speed_mps)
+    heavier = simulate_effort(car, tractive_force_n=2500.0, grade_rad=0.02, target_mps=20.0,
+                              resistance=doubled)
+    assert heavier.duration_s > plain.duration_s
+    with pytest.raises(InputError, match="resistance"):
+        simulate_effort(car, tractive_force_n=2500.0, resistance=3.0)

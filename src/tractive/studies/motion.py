@@ -38,7 +38,7 @@ from ..physics.drivetrain import (
     tractive_force_from_motor_torque,
     wheel_speed,
 )
-from ..physics.resistance import resistance_params, resistive_forces
+from ..physics.resistance import ResistiveForces, resistance_params, resistive_forces
 from ..units import MPS_TO_KMH
 from ..vehicle.params import Vehicle, check_vehicle
 
@@ -260,6 +260,7 @@ def simulate_effort(
     n_points: int = 401,
     rtol: float = 1e-11,
     atol: float = 1e-10,
+    resistance: Callable[[float], ResistiveForces] | None = None,
 ) -> MotionResult:
     r"""Integrate the dynamic equation for any tractive effort (``scipy.integrate.solve_ivp``).
 
@@ -301,6 +302,12 @@ def simulate_effort(
         Points of the uniform output grid (the end point is the event).
     rtol, atol : float, optional
         Solver tolerances (relative; absolute in SI units of each state).
+    resistance : callable, optional
+        ``f(v [m/s]) -> ResistiveForces`` [N]: the resistance at a speed, for a tractive force that
+        computes it too (:func:`tractive.studies.performance.full_throttle` passes its own, so
+        each evaluation computes it once). By default
+        :func:`~tractive.physics.resistance.resistive_forces` of *vehicle* at *grade_rad* and the
+        wind; it must be that function's value at that grade and wind.
 
     Returns
     -------
@@ -327,6 +334,8 @@ def simulate_effort(
     require(isinstance(t_max_s, (int, float)) and math.isfinite(t_max_s) and t_max_s > 0,
             "t_max_s", t_max_s, "a finite time > 0 s")
     require(isinstance(n_points, int) and n_points >= 2, "n_points", n_points, "an int ≥ 2")
+    require(resistance is None or callable(resistance), "resistance", resistance,
+            "a function of the speed returning ResistiveForces")
     if target_mps is not None:
         require(isinstance(target_mps, (int, float)) and math.isfinite(target_mps)
                 and target_mps >= 0 and target_mps != initial_mps, "target_mps", target_mps,
@@ -340,6 +349,11 @@ def simulate_effort(
     meq = vehicle.equivalent_mass_kg
     wind = vehicle.environment.wind_speed_mps if wind_speed_mps is None else float(wind_speed_mps)
     params = resistance_params(vehicle)  # once, not at every step
+    if resistance is None:
+        def resistance_at(v: float) -> ResistiveForces:
+            return resistive_forces(params, v, grade_rad, wind)
+    else:
+        resistance_at = resistance
 
     def omega(v):
         return motor_speed(wheel_speed(v, radius), g_ratio)
@@ -381,7 +395,7 @@ def simulate_effort(
     def rhs(t: float, y: Array) -> list[float]:
         v = max(float(y[0]), 0.0)
         _, tq, force = torque_and_force(t, v)
-        res = float(resistive_forces(params, v, grade_rad, wind).total_n)
+        res = float(resistance_at(v).total_n)
         a = (force - res) / meq
         if y[0] <= 0.0 and a < 0.0:
             a = 0.0  # held at standstill

@@ -40,7 +40,7 @@ from ..physics.limits import (
     check_wind_speed,
     drive_force_limits,
 )
-from ..physics.resistance import resistive_forces
+from ..physics.resistance import ResistiveForces, resistive_forces
 from ..physics.traction import traction_limited_force, vehicle_driven_rotating_mass
 from ..presentation import echo
 from ..units import KMH_TO_MPS, MILE_M, MPH_TO_MPS, MPS_TO_KMH
@@ -274,13 +274,21 @@ def full_throttle(
     params = car.params
     mdrv = vehicle_driven_rotating_mass(veh)
 
+    last: list = [None, None]     # the resistance at the last speed: the force and the dynamic
+                                  # equation both need it at each evaluation
+
+    def resistance(v: float) -> ResistiveForces:
+        if last[0] != v:
+            last[:] = v, resistive_forces(params, v, theta, car.wind)
+        return last[1]
+
     def force(t: float, v: float) -> float:
         w = min(wv * v, w_max)
         t_env = t_peak if w * t_peak <= p_peak else p_peak / w
         f = t_env * k
         if car.battery_binds:
             f = min(f, float(car.battery_torque(np.asarray(w), np.asarray(t_env))) * k)
-        res = resistive_forces(params, v, theta, car.wind)
+        res = resistance(v)
         trac = float(traction_limited_force(mu, m, meq, layout, h, wb, res.total_n, theta,
                                             res.aero_n, g, mdrv))
         f = min(f, trac)
@@ -291,7 +299,7 @@ def full_throttle(
     return simulate_effort(vehicle, tractive_force_n=force, initial_mps=initial_mps,
                            grade_rad=theta, wind_speed_mps=car.wind, target_mps=target_mps,
                            distance_m=distance_m, t_max_s=t_max_s, envelope="ignore",
-                           n_points=n_points, rtol=1e-10, atol=1e-9)
+                           n_points=n_points, rtol=1e-10, atol=1e-9, resistance=resistance)
 
 
 @dataclass(frozen=True)

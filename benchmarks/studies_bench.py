@@ -27,8 +27,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -36,6 +36,9 @@ from pathlib import Path
 from typing import Any
 
 import tractive
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sweep_bench import machine  # the machine as the other benchmarks print it
 
 
 def _median_s(run: Callable[[], Any], repeats: int) -> float:
@@ -91,11 +94,11 @@ def main(argv: list[str] | None = None) -> int:
                 args.report_repeats),
             "app_slider_move_s": _app_move(args.repeats),
         }
-    info = {"machine": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
-            "python": platform.python_version(), "tractive": tractive.__file__,
-            "vehicle": car.name, "load_before": load, "load_after": os.getloadavg()[0]}
-    print(f"{info['vehicle']}; {info['cpus']} CPUs, Python {info['python']}; load average "
-          f"{info['load_before']:.2f} before, {info['load_after']:.2f} after; medians")
+    info = {**machine(), "tractive": tractive.__file__, "vehicle": car.name,
+            "load_before": load, "load_after": os.getloadavg()[0]}
+    print(f"{info['vehicle']}; {info['cpu']}, {info['usable_cores']} cores, Python "
+          f"{info['python']}; load average {info['load_before']:.2f} before, "
+          f"{info['load_after']:.2f} after; medians")
     for key, value in numbers.items():
         shown = "(Streamlit not installed)" if value is None else f"{value:8.3f} s"
         print(f"  {key[:-2]:<20s} {shown}")

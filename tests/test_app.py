@@ -71,14 +71,17 @@ def sliders(at: AppTest) -> dict[str, float]:
     return {spec.key: at.slider(key=spec.key).value for spec in SLIDERS}
 
 
-def p_ad_kw(car) -> float:
+def _power_at_100_kw(car, term: str) -> float:
     e = tractive.tractive_effort(car, np.array([100.0 * KMH_TO_MPS]), 0.0)
-    return float(e.power_w(e.force_aero_n)[0]) / 1000
+    return float(e.power_w(getattr(e, term))[0]) / 1000
+
+
+def p_ad_kw(car) -> float:
+    return _power_at_100_kw(car, "force_aero_n")
 
 
 def p_te_kw(car) -> float:
-    e = tractive.tractive_effort(car, np.array([100.0 * KMH_TO_MPS]), 0.0)
-    return float(e.power_w(e.force_total_n)[0]) / 1000
+    return _power_at_100_kw(car, "force_total_n")
 
 
 @functools.cache
@@ -224,7 +227,7 @@ def test_each_slider_sets_its_parameter():
         assert list(updates) == [spec.parameter]
         assert updates[spec.parameter] == pytest.approx(new / spec.scale, rel=1e-12)
         moved[spec.key] = new
-        assert {k: sliders(at)[k] for k in moved} == moved           # the others kept theirs
+        assert {k: sliders(at)[k] for k in moved} == moved    # each moved one keeps its value
         # every slider moved so far, together
         car = base.with_updates(vehicle_updates(base, sliders(at)))
         assert_numbers_are_of(at, car, tabs=())

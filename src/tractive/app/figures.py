@@ -42,7 +42,7 @@ def plot_svg(draw: Callable[[Any], Any], size: tuple[float, float],
     str
         The SVG, its text kept as text (small, sharp at any zoom). One draw: Streamlit's
         ``st.pyplot`` draws a 200-dpi PNG with a tight bounding box (two draws and an encode),
-        which took longer than the rest of a tab's run.
+        about half of a tab's run.
     """
     import matplotlib
     import matplotlib.pyplot as plt

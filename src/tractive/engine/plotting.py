@@ -206,8 +206,8 @@ def band_vertices(grid: np.ndarray, lo: np.ndarray, hi: np.ndarray
 
     The tolerance band is piecewise linear on its 10 Hz grid; the points in between its corners
     lie on the straight lines joining them, so dropping them draws the same band. A UDDS band
-    keeps about a fifth of its 13 700 points (its SVG path was three quarters of the report's
-    cycle figure).
+    keeps about a tenth of its points (1 285 of 13 691; its SVG path was three quarters of the
+    report's cycle figure).
     """
     if grid.size < 3:
         return grid, lo, hi

@@ -307,7 +307,9 @@ def simulate_effort(
         computes it too (:func:`tractive.studies.performance.full_throttle` passes its own, so
         each evaluation computes it once). By default
         :func:`~tractive.physics.resistance.resistive_forces` of *vehicle* at *grade_rad* and the
-        wind; it must be that function's value at that grade and wind.
+        wind. It should give that function's value: the integration uses it, but the result's
+        force columns (and its acceleration) are computed from ``resistive_forces`` on the output
+        grid, so another function gives a run whose columns do not match it.
 
     Returns
     -------

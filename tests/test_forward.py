@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import tractive
 from tractive.cycles import DriveCycle
 from tractive.engine.drivequality import check_tolerance, drive_quality
-from tractive.engine.forward import DriverModel, simulate_forward
+from tractive.engine.forward import DriverModel, ForwardResult, simulate_forward
 from tractive.engine.summary import SUMMARY_KEYS
 from tractive.physics.drivetrain import max_motor_torque
 from tractive.physics.traction import drive_layout, driven_axle_load
@@ -224,10 +224,15 @@ def test_results_are_the_dataclasses_their_constructors_make():
             cls = type(obj)
             assert not hasattr(cls, "__post_init__")
             names = [f.name for f in dataclasses.fields(cls)]
-            assert set(vars(obj)) == set(names)
+            read = {"quality", "tolerance"} if cls is ForwardResult else set()
+            assert set(vars(obj)) - read == set(names)     # (records made on first read)
             again = cls(**{n: getattr(obj, n) for n in names})
             assert all(getattr(again, n) is getattr(obj, n) for n in names), cls
     q, check = res.quality, res.tolerance                # (the forward result)
+    assert res.quality is q and res.tolerance is check   # made once
+    assert res.summary["trace_met"] is (check.within and not res.summary["battery_depleted"])
+    assert check.excursions == res.summary["tolerance_excursions"]
+    assert q.summary.items() <= res.summary.items()
     values = [getattr(q, f.name) for f in dataclasses.fields(DriveQuality)]
     assert DriveQuality.from_array(values) == DriveQuality.from_array(np.array(values)) == q
     row = [check.time_outside_s, check.longest_excursion_s, float(check.excursions),

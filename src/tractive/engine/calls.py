@@ -8,8 +8,6 @@ makes them into summaries.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from ..cycles import DriveCycle
@@ -49,22 +47,27 @@ def run_one(packed: Packed, cycle: DriveCycle, forward: bool, kp: float, ki: flo
     return raw, speed, rows if keep else None
 
 
-def series_maker(packed: Packed, cycle: DriveCycle, forward: bool, kp: float,
-                  ki: float) -> Any:
-    """A function that runs the engine again on one packed vehicle keeping its rows (the
-    series table of a result, made on first use)."""
-    def make() -> np.ndarray:
-        return run_one(packed, cycle, forward, kp, ki, True)[2]
-    return make
+class EngineRun:
+    """One packed vehicle's run over a cycle, to be repeated on demand: its series table
+    (:meth:`rows`, the engine run again keeping its rows: the same run, the same numbers) and the
+    limit columns of that table (:meth:`fill_limits`), for a result's :class:`Series` made on
+    first read."""
 
+    __slots__ = ("cycle", "forward", "ki", "kp", "packed")
 
-def limit_filler(packed: Packed, cycle: DriveCycle) -> Any:
-    """A function that fills the limit columns of a kept series (on first use)."""
-    def fill(table: np.ndarray) -> None:
-        r = route(cycle)
+    def __init__(self, packed: Packed, cycle: DriveCycle, forward: bool, kp: float,
+                 ki: float) -> None:
+        self.packed, self.cycle, self.forward, self.kp, self.ki = packed, cycle, forward, kp, ki
+
+    def rows(self) -> np.ndarray:
+        """The series table of the run (every row the engine writes)."""
+        return run_one(self.packed, self.cycle, self.forward, self.kp, self.ki, True)[2]
+
+    def fill_limits(self, table: np.ndarray) -> None:
+        """Fill the limit columns of *table* (made by :meth:`rows`)."""
+        r, packed = route(self.cycle), self.packed
         compiled().limit_series(r.dt, r.route, packed.params, packed.mspd, packed.mtrq,
                                packed.meff, packed.mgen, table)
-    return fill
 
 
 def run_rows(params: np.ndarray, structure: Vehicle, cycle: DriveCycle, *,

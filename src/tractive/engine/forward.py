@@ -30,7 +30,8 @@ import operator
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -42,7 +43,7 @@ from ..outputs.result import frozen_instance
 from ..units import MPS_TO_KMH
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
-from .calls import limit_filler, series_maker
+from .calls import EngineRun
 from .drivequality import (
     J2951_SUMMARY_KEYS,
     DriveQuality,
@@ -165,15 +166,32 @@ class ForwardResult(CycleFigures):
         SAE J2951 metrics.
     tolerance : ToleranceCheck
         The EPA tolerance band check.
+    engine_output : tuple of float
+        The numbers the compiled run returned, from which :attr:`quality` and :attr:`tolerance`
+        are read (made on first read: the metrics themselves are computed in the run and are in
+        ``summary``).
     """
 
     vehicle: Vehicle
     cycle: DriveCycle
     summary: dict[str, Any]
     series: Mapping[str, np.ndarray] = field(repr=False)
-    quality: DriveQuality = field(repr=False)
-    tolerance: ToleranceCheck = field(repr=False)
     tolerance_spec: TraceTolerance = field(repr=False, default_factory=TraceTolerance)
+    #: The compiled call's output (the engine's summary, the J2951 metrics, the tolerance check,
+    #: the time missed; see ``_layout``): :attr:`quality` and :attr:`tolerance` read it.
+    engine_output: tuple[float, ...] = field(repr=False, compare=False, default=())
+
+    @cached_property
+    def quality(self) -> DriveQuality:
+        """The SAE J2951 drive-quality metrics (computed in the run; this is their record)."""
+        layout = _layout()
+        return DriveQuality.from_array(list(self.engine_output[layout.quality:layout.tolerance]))
+
+    @cached_property
+    def tolerance(self) -> ToleranceCheck:
+        """The EPA tolerance-band check (computed in the run; this is its record)."""
+        layout = _layout()
+        return ToleranceCheck.from_array(list(self.engine_output[layout.tolerance:layout.lag]))
 
     @property
     def driven(self) -> DriveCycle:
@@ -264,20 +282,17 @@ def simulate_forward(
                 packed.mtrq, packed.meff, packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0],
                 DEFAULT_OCV[1], kp, ki, terms, band, float(tolerance.max_excursion_s), out)
     values = out.tolist()
-    quality = DriveQuality.from_array(values[layout.quality:layout.tolerance])
-    check = ToleranceCheck.from_array(values[layout.tolerance:layout.lag])
+    engine = tuple(values)
     extend_summary(values, packed.soc_start, cyc.name, r.duration_s, r.total_distance_m)
-    values += (check.within and not values[layout.depleted], "forward",
-               values[layout.speed_error] * MPS_TO_KMH, check.excursions,
+    values += (values[layout.within] != 0.0 and not values[layout.depleted], "forward",
+               values[layout.speed_error] * MPS_TO_KMH, int(values[layout.excursions]),
                *[values[layout.quality + i] * scale for i, scale in layout.scaled])
-    summary = dict(zip(layout.keys, layout.getter(values), strict=True))
+    summary = layout.template.copy()       # a copy of a dict of the keys: no resizing
+    summary.update(zip(layout.keys, layout.getter(values), strict=True))
     series = Series(None, {"time_s": cyc.time_s, "speed_target_mps": cyc.speed_mps},
-                    FORWARD_SERIES_KEYS, fill=limit_filler(packed, cyc),
-                    make=series_maker(packed, cyc, True, kp, ki))
+                    FORWARD_SERIES_KEYS, run=EngineRun(packed, cyc, True, kp, ki))
     return frozen_instance(ForwardResult, vehicle=car, cycle=cyc, summary=summary,
-                           series=series, quality=quality, tolerance=check,
-                           tolerance_spec=tolerance)
-
+                           series=series, tolerance_spec=tolerance, engine_output=engine)
 
 @dataclass(frozen=True)
 class _Layout:
@@ -293,9 +308,12 @@ class _Layout:
     lag: int
     depleted: int
     speed_error: int
+    within: int
+    excursions: int
     scaled: tuple[tuple[int, float], ...]
     keys: tuple[str, ...]
     getter: Any
+    template: Mapping[str, None]
 
 
 @lru_cache(maxsize=1)
@@ -321,8 +339,11 @@ def _layout() -> _Layout:
     keys = tuple(SUMMARY_KEYS) + tuple(k for k in FORWARD_SUMMARY_KEYS if k not in SUMMARY_KEYS)
     return _Layout(call=kb.run_one_forward, size=base, quality=quality, tolerance=tolerance,
                    lag=lag, depleted=kb.SUMMARY_INDEX["battery_depleted"],
-                   speed_error=kb.SUMMARY_INDEX["max_speed_error_mps"], scaled=tuple(scaled),
-                   keys=keys, getter=operator.itemgetter(*(index[k] for k in keys)))
+                   speed_error=kb.SUMMARY_INDEX["max_speed_error_mps"],
+                   within=tolerance + kt.T_WITHIN, excursions=tolerance + kt.T_COUNT,
+                   scaled=tuple(scaled), keys=keys,
+                   getter=operator.itemgetter(*(index[k] for k in keys)),
+                   template=MappingProxyType(dict.fromkeys(keys)))
 
 
 _TERMS = Memo()     # per cycle: {(band speed, band time): (J2951 terms, tolerance band)}

@@ -35,23 +35,24 @@ class Series(Mapping[str, np.ndarray]):
     The engine writes every quantity of a step into one row of a table; the arrays are views of
     its columns (row 0 is the cycle's first sample, row j + 1 the sample that ends step j).
     *keys* are the names it offers, in order; *extra* the arrays that are not columns of the
-    table (the cycle's times and target speeds, …). *table* may be None with *make* given: the
-    engine's run is repeated on first use, keeping the rows (the same run: the same numbers),
-    so that a simulation whose series nobody reads does not pay for them; *fill* computes the
-    limit columns on first use of one of them.
+    table (the cycle's times and target speeds, …; the mapping is kept, not copied). *table*
+    may be None with *make* given: the engine's run is repeated on first use, keeping the rows
+    (the same run: the same numbers), so that a simulation whose series nobody reads does not
+    pay for them; *fill* computes the limit columns on first use of one of them. *run* (an
+    :class:`~tractive.engine.calls.EngineRun`) gives both: its ``rows`` and ``fill_limits``.
     """
 
-    def __init__(self, table: Array | None, extra: Mapping[str, np.ndarray],
-                 keys: Sequence[str] = SERIES_KEYS, fill: Any = None, make: Any = None) -> None:
-        kb = compiled()
-
+    def __init__(self, table: Array | None, extra: dict[str, np.ndarray],
+                 keys: Sequence[str] = SERIES_KEYS, fill: Any = None, make: Any = None, *,
+                 run: Any = None) -> None:
+        if run is not None:        # an engine run (tractive.engine.calls.EngineRun)
+            make, fill = run.rows, run.fill_limits
         if table is None and make is None:
             raise ValueError("Series: a table or a way to make it")
         self._table = table
         self._make = make
-        self._extra = dict(extra)
-        self._index = kb.SERIES_INDEX
-        self._keys = tuple(keys)
+        self._extra = extra
+        self._keys = keys if isinstance(keys, tuple) else tuple(keys)
         self._fill = fill              # computes the limit columns on first use
         if fill is None and table is not None:
             table.setflags(write=False)
@@ -73,8 +74,8 @@ class Series(Mapping[str, np.ndarray]):
         if key not in self._keys:
             raise KeyError(key)
         if key in _LIMIT_COLUMNS:
-            return self.table()[:, self._index[key]]
-        return self._rows()[:, self._index[key]]
+            return self.table()[:, compiled().SERIES_INDEX[key]]
+        return self._rows()[:, compiled().SERIES_INDEX[key]]
 
     def table(self) -> np.ndarray:
         """Every row the engine writes, one column per name of

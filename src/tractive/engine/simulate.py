@@ -48,7 +48,7 @@ from ..errors import InputError
 from ..outputs.result import frozen_instance
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
-from .calls import limit_filler, run_one, run_packed, series_maker
+from .calls import EngineRun, run_one, run_packed
 from .forward import forward_block, forward_columns, simulate_forward
 from .packing import check_initial_soc, pack
 from .results import CycleResult, Series
@@ -128,8 +128,7 @@ def simulate(
     summary = summary_one(raw, packed.soc_start, cyc)
     summary["model"] = "backward"
     series = Series(None, {"time_s": cyc.time_s, "speed_target_mps": cyc.speed_mps},
-                    fill=limit_filler(packed, cyc), make=series_maker(packed, cyc, False, 1.0,
-                                                                        0.0))
+                    run=EngineRun(packed, cyc, False, 1.0, 0.0))
     return frozen_instance(CycleResult, vehicle=car, cycle=cyc, summary=summary, series=series)
 
 

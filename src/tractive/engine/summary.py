@@ -14,6 +14,7 @@ import math
 import operator
 from collections.abc import Sequence
 from functools import cache
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -224,13 +225,19 @@ def _summary_getter() -> Any:
     return operator.itemgetter(*summary_index(compiled().N_SUMMARY))
 
 
+#: Every key of SUMMARY_KEYS (None): a summary is a copy of it, updated (no resizing on the way).
+SUMMARY_TEMPLATE = MappingProxyType(dict.fromkeys(SUMMARY_KEYS))
+
+
 def summary_one(raw: np.ndarray, soc_start: float, cycle: DriveCycle) -> dict[str, Any]:
     """One vehicle's summary (SUMMARY_KEYS, typed) from its engine summary row (see
     :func:`extend_summary`)."""
     values = raw.tolist()
     extend_summary(values, soc_start, cycle.name, float(cycle.duration_s),
                    float(cycle.total_distance_m))
-    return dict(zip(SUMMARY_KEYS, _summary_getter()(values), strict=True))
+    summary = SUMMARY_TEMPLATE.copy()
+    summary.update(zip(SUMMARY_KEYS, _summary_getter()(values), strict=True))
+    return summary
 
 
 def summary_dict(cycle_name: str, values: Sequence[float]) -> dict[str, Any]:

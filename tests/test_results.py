@@ -192,3 +192,15 @@ def test_series_frame_keeps_order_and_values():
     frame = series_frame({"b": [1, 2], "a": ["x", "y"]})
     assert list(frame.columns) == ["b", "a"]
     pd.testing.assert_frame_equal(frame, pd.DataFrame({"b": [1, 2], "a": ["x", "y"]}))
+
+
+@pytest.mark.parametrize("model", ["backward", "forward"])
+def test_the_engines_results_compare_by_what_was_simulated(model):
+    """Two runs of the same vehicle over the same cycle are equal (vehicle, cycle and summary);
+    another cycle is not; the series, made on first read, take no part (and raise nothing)."""
+    first = tractive.simulate("lecture", "hwfet", model=model)
+    again = tractive.simulate("lecture", "hwfet", model=model)
+    assert first == again and first is not again
+    first.series["speed_mps"]                        # one made, the other not: still equal
+    assert first == again
+    assert first != tractive.simulate("lecture", "udds", model=model)

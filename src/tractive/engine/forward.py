@@ -175,7 +175,7 @@ class ForwardResult(CycleFigures):
     vehicle: Vehicle
     cycle: DriveCycle
     summary: dict[str, Any]
-    series: Mapping[str, np.ndarray] = field(repr=False)
+    series: Mapping[str, np.ndarray] = field(repr=False, compare=False)
     tolerance_spec: TraceTolerance = field(repr=False, default_factory=TraceTolerance)
     #: The compiled call's output (the engine's summary, the J2951 metrics, the tolerance check,
     #: the time missed; see ``_layout``): :attr:`quality` and :attr:`tolerance` read it.
@@ -353,7 +353,7 @@ def _quality_terms(cycle: DriveCycle, tolerance: TraceTolerance) -> tuple[Any, A
     """The target's J2951 terms and tolerance band, computed once per cycle and tolerance, as
     plain tuples (the compiled code reads them by position; a named tuple would cost numba
     some 3 µs a call to type)."""
-    per = _TERMS.get(cycle, lambda _cycle: {})
+    per = _TERMS.get(cycle, _no_terms)
     key = (tolerance.speed_mps, tolerance.time_s)
     hit = per.get(key)
     if hit is None:
@@ -363,6 +363,10 @@ def _quality_terms(cycle: DriveCycle, tolerance: TraceTolerance) -> tuple[Any, A
         hit = per[key] = (tuple(kq.target_terms(t, v)),
                           tuple(_kt().tolerance_terms(t, v, float(key[0]), float(key[1]))))
     return hit
+
+
+def _no_terms(_cycle: DriveCycle) -> dict[tuple[float, float], Any]:
+    return {}
 
 
 @lru_cache(maxsize=1)

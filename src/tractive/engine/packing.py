@@ -339,6 +339,9 @@ class Memo:
 
     def get(self, key: Any, make: Any) -> Any:
         """The value for *key*, from ``make(key)`` the first time."""
+        hit = self._ids.get(id(key))          # (peek's first look, without the call)
+        if hit is not None and hit[0]() is key:
+            return hit[1]
         value = self.peek(key)
         if value is None:
             value = make(key)
@@ -379,8 +382,12 @@ def pack(cars: Sequence[Vehicle], initial_soc: float | None) -> Packed:
     """The engine's inputs for k vehicles (cached for one vehicle at its own initial SOC)."""
     check_initial_soc(cars, initial_soc)
     if len(cars) == 1 and initial_soc is None:
-        return _PACKED.get(cars[0], lambda car: _pack_uncached([car], None))
+        return _PACKED.get(cars[0], _pack_alone)
     return _pack_uncached(cars, initial_soc)
+
+
+def _pack_alone(car: Vehicle) -> Packed:
+    return _pack_uncached([car], None)
 
 
 def _pack_uncached(cars: Sequence[Vehicle], initial_soc: float | None) -> Packed:

@@ -42,6 +42,8 @@ class Series(Mapping[str, np.ndarray]):
     :class:`~tractive.engine.calls.EngineRun`) gives both: its ``rows`` and ``fill_limits``.
     """
 
+    __slots__ = ("_extra", "_fill", "_keys", "_make", "_table")
+
     def __init__(self, table: Array | None, extra: dict[str, np.ndarray],
                  keys: Sequence[str] = SERIES_KEYS, fill: Any = None, make: Any = None, *,
                  run: Any = None) -> None:
@@ -148,7 +150,7 @@ class CycleResult(CycleFigures):
     vehicle: Vehicle
     cycle: DriveCycle
     summary: dict[str, Any]
-    series: Series = field(repr=False)
+    series: Series = field(repr=False, compare=False)
 
     def _draw(self, ax, kind: str = "overview"):
         """Plot the result: ``plot(ax=None, kind="overview")``.

@@ -209,7 +209,7 @@ def test_bad_arguments():
 
 def test_results_are_the_dataclasses_their_constructors_make():
     """The simulations make their frozen results without the dataclass ``__init__``
-    (tractive.outputs.result.frozen_instance): every field set, nothing else, the objects the
+    (tractive.outputs.result.frozen_from_dict): every field set, nothing else, the objects the
     constructor makes from the same values; no class has a ``__post_init__`` that would be
     skipped. The forward summary's keys in order and typed."""
     import dataclasses

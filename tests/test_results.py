@@ -204,3 +204,20 @@ def test_the_engines_results_compare_by_what_was_simulated(model):
     first.series["speed_mps"]                        # one made, the other not: still equal
     assert first == again
     assert first != tractive.simulate("lecture", "udds", model=model)
+
+
+def test_frozen_from_dict_is_the_constructors_object_and_stays_frozen():
+    import dataclasses
+
+    from tractive.outputs.result import frozen_from_dict
+
+    @dataclasses.dataclass(frozen=True)
+    class Pair:
+        left: float
+        right: tuple
+
+    values = {"left": 1.5, "right": (2, 3)}
+    made = frozen_from_dict(Pair, values)
+    assert made == Pair(1.5, (2, 3)) and vars(made) is values and made.right is values["right"]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        made.left = 2.0

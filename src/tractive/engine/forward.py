@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from ..cycles import DriveCycle, load_cycle
 from ..errors import InputError, require
-from ..outputs.result import frozen_instance
+from ..outputs.result import frozen_from_dict
 from ..units import MPS_TO_KMH
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
@@ -291,8 +291,9 @@ def simulate_forward(
     summary.update(zip(layout.keys, layout.getter(values), strict=True))
     series = Series(None, {"time_s": cyc.time_s, "speed_target_mps": cyc.speed_mps},
                     FORWARD_SERIES_KEYS, run=EngineRun(packed, cyc, True, kp, ki))
-    return frozen_instance(ForwardResult, vehicle=car, cycle=cyc, summary=summary,
-                           series=series, tolerance_spec=tolerance, engine_output=engine)
+    return frozen_from_dict(ForwardResult, {
+        "vehicle": car, "cycle": cyc, "summary": summary, "series": series,
+        "tolerance_spec": tolerance, "engine_output": engine})
 
 @dataclass(frozen=True)
 class _Layout:

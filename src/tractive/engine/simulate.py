@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from ..cycles import DriveCycle, load_cycle
 from ..errors import InputError
-from ..outputs.result import frozen_instance
+from ..outputs.result import frozen_from_dict
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
 from .calls import EngineRun, run_one, run_packed
@@ -129,7 +129,8 @@ def simulate(
     summary["model"] = "backward"
     series = Series(None, {"time_s": cyc.time_s, "speed_target_mps": cyc.speed_mps},
                     run=EngineRun(packed, cyc, False, 1.0, 0.0))
-    return frozen_instance(CycleResult, vehicle=car, cycle=cyc, summary=summary, series=series)
+    return frozen_from_dict(CycleResult, {"vehicle": car, "cycle": cyc, "summary": summary,
+                                          "series": series})
 
 
 def simulate_many(

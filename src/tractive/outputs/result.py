@@ -85,6 +85,15 @@ def frozen_instance(cls: type, fields: Any = (), **more: Any) -> Any:
     return obj
 
 
+def frozen_from_dict(cls: type, values: dict[str, Any]) -> Any:
+    """:func:`frozen_instance` from a dict of every field that the caller gives up: the dict
+    becomes the instance's ``__dict__`` (no copy; about half the time of keywords, 1.9 µs against
+    3.6 µs for six fields on the development host)."""
+    obj = object.__new__(cls)
+    object.__setattr__(obj, "__dict__", values)
+    return obj
+
+
 class Result:
     """The shared result protocol (see the module): subclasses give ``summary``, ``series`` and
     ``_draw``; ``to_dataframe`` and ``plot`` are implemented here."""

@@ -190,14 +190,21 @@ def segment_of(x, cs):
 def battery_window(soc, seg, d, inv_d, res, cap, inv_cap, soc_lo, e_lo, soc_max, e_max, p_dis,
                    chg_max, cs, slope, icept, cum):
     r"""The battery at the start of a step: (OCV segment, V_oc [V], R_eff [Ω], the most
-    terminal power P_avail [W], the most charge power P_charge [W], P_SOC [W]).
+    terminal power P_avail [W], the most charge power P_charge [W], P_SOC [W]):
+    :func:`battery_state`, then :func:`battery_limits`."""
+    seg, ocv, r_eff = battery_state(soc, seg, d, res, inv_cap, cs, slope, icept)
+    p_avail, p_chg, p_soc = battery_limits(soc, seg, ocv, r_eff, inv_d, res, cap, soc_lo, e_lo,
+                                           soc_max, e_max, p_dis, chg_max, cs, slope, icept, cum)
+    return seg, ocv, r_eff, p_avail, p_chg, p_soc
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def battery_state(soc, seg, d, res, inv_cap, cs, slope, icept):
+    r"""(OCV segment, V_oc [V], R_eff [Ω]) at SOC *soc* for a step of *d* [s], the segment
+    searched from *seg*.
 
     The step's chemical energy is Q·∫V_oc dSOC over the SOC it moves: within a segment (slope
-    s), V_oc·I − ½·s·(Δt/Q)·I², an effective resistance R_eff = R + ½·s·Δt/Q added to R.
-    P_avail = min(P_discharge, 0.999999999·V_oc²/4R_eff, P_SOC), where P_SOC empties the window
-    exactly within the step (I = (SOC − SOC_lo)·Q/Δt; the transfer limit where that current is
-    beyond the maximum power point); P_charge = min(P_charge,max, the power that fills the
-    window exactly within the step)."""
+    s), V_oc·I − ½·s·(Δt/Q)·I², an effective resistance R_eff = R + ½·s·Δt/Q added to R."""
     nc = cs.size
     while seg < nc - 2 and soc > cs[seg + 1]:
         seg += 1
@@ -205,6 +212,19 @@ def battery_window(soc, seg, d, inv_d, res, cap, inv_cap, soc_lo, e_lo, soc_max,
         seg -= 1
     ocv = icept[seg] + slope[seg] * soc
     r_eff = res + 0.5 * slope[seg] * d * inv_cap
+    return seg, ocv, r_eff
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def battery_limits(soc, seg, ocv, r_eff, inv_d, res, cap, soc_lo, e_lo, soc_max, e_max, p_dis,
+                   chg_max, cs, slope, icept, cum):
+    r"""The battery's power bounds at the start of a step (:func:`battery_state` gave seg, V_oc
+    and R_eff): (P_avail, P_charge, P_SOC) [W].
+
+    P_avail = min(P_discharge, 0.999999999·V_oc²/4R_eff, P_SOC), where P_SOC empties the window
+    exactly within the step (I = (SOC − SOC_lo)·Q/Δt; the transfer limit where that current is
+    beyond the maximum power point); P_charge = min(P_charge,max, the power that fills the
+    window exactly within the step)."""
     p_transfer = ocv * ocv / (4.0 * r_eff) * (1.0 - 1e-9) if r_eff > 0.0 else np.inf
     e_soc = ocv_energy(soc, seg, cs, slope, icept, cum)
     cap_d = cap * inv_d
@@ -216,7 +236,60 @@ def battery_window(soc, seg, d, inv_d, res, cap, inv_cap, soc_lo, e_lo, soc_max,
     p_avail = min(p_dis, p_transfer, p_soc)
     i_chg = max(soc_max - soc, 0.0) * cap_d
     p_chg = min(chg_max, max(e_max - e_soc, 0.0) * cap_d + res * i_chg * i_chg)
-    return seg, ocv, r_eff, p_avail, p_chg, p_soc
+    return p_avail, p_chg, p_soc
+
+
+@njit(cache=True, error_model="numpy")
+def clear_constants(cs, slope, icept, res, inv_cap, dt, soc_lo, soc_max, chg_max, used=True):
+    r"""A vehicle's constants for :func:`within_bounds` over a cycle of steps *dt* [s]:
+    (V_lo [V], R_hi [Ω], P_clear [W]); the shortcut off where it is not *used*.
+
+    V_lo is the lowest V_oc of the curve (at a knot: it is piecewise linear), R_hi the largest
+    R_eff of a step, and P_clear = ½·V_lo²/(4·R_hi), half the smallest transfer limit
+    V_oc²/4R_eff of any step at V_oc ≥ V_lo and R_eff ≤ R_hi. The shortcut is off (V_lo = ∞,
+    P_clear = −∞) for a curve that does not cover the SOC window, a V_lo or R_hi ≤ 0, or a
+    negative charge power."""
+    if not used:
+        return np.inf, 0.0, -np.inf
+    nc = cs.size
+    d_max, v_lo, s_hi = 0.0, np.inf, 0.0
+    for d in dt:
+        d_max = max(d_max, d)
+    for k in range(nc - 1):
+        v_lo = min(v_lo, icept[k] + slope[k] * cs[k], icept[k] + slope[k] * cs[k + 1])
+        s_hi = max(s_hi, slope[k])
+    r_hi = res + 0.5 * s_hi * d_max * inv_cap
+    if not (v_lo > 0.0 and r_hi > 0.0 and cs[0] <= soc_lo and soc_max <= cs[nc - 1]
+            and chg_max >= 0.0 and v_lo < np.inf):
+        return np.inf, 0.0, -np.inf
+    return v_lo, r_hi, 0.5 * (v_lo * v_lo / (4.0 * r_hi))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def within_bounds(p_bus, cls, soc, ocv, r_eff, cap_d, soc_lo, soc_max, p_dis, chg_max, v_lo,
+                  r_hi, p_clear):
+    r"""Whether a step on the trace of class *cls* and bus power *p_bus* [W] is certainly within
+    the battery's bounds of the moment (:func:`battery_limits`) and certainly does not reach
+    P_SOC, decided without them (no divide, no OCV energy): the step is then taken from the
+    table as it would be with them (:func:`tractive.engine.kernels.tablestep.table_step`), the
+    same operations, so the same numbers bit for bit.
+
+    It holds when P_SOC is the transfer limit (2·R_eff·I_dis ≥ V_oc, the bound's own test),
+    V_oc ≥ V_lo and R_eff ≤ R_hi (:func:`clear_constants`: the transfer limit is then at least
+    2·P_clear, so P_bus ≤ P_clear is below P_avail and below P_SOC·(1 − 10⁻⁹)), P_bus ≤
+    P_discharge, and, regenerating (class 2, P_bus < 0), −P_bus within P_charge,max and within
+    half of V_lo·I_chg, I_chg = (SOC_max − SOC)·Q/Δt, a lower bound of the window's charge
+    power Q·∫V_oc dSOC/Δt over (SOC, SOC_max] (V_oc ≥ V_lo there; the factor ½ covers the
+    rounding of the integral, SOC_max − SOC ≥ 10⁻⁹)."""
+    i_dis = max(soc - soc_lo, 0.0) * cap_d
+    if not (r_eff > 0.0 and 2.0 * r_eff * i_dis >= ocv):
+        return False
+    if not (ocv >= v_lo and r_eff <= r_hi and p_bus <= p_dis and p_bus <= p_clear):
+        return False
+    if cls == 2.0 and p_bus < 0.0:
+        gap = soc_max - soc
+        return gap >= 1e-9 and -p_bus <= chg_max and -p_bus <= 0.5 * v_lo * (gap * cap_d)
+    return True
 
 
 @njit(cache=True, inline="always", error_model="numpy")

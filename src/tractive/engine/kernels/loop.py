@@ -92,7 +92,9 @@ cabin, R·I² and the heater for the pack.
 **The steps on the trace** (:mod:`tractive.engine.kernels.trace`): on a level route without the
 weather, where the car is on the trace, the step binds no SOC-independent limit and the battery's
 bounds hold for its bus power, the loop takes the step's SOC-independent half from a table made
-before the loop, by the same expressions; the energies are summed after the loop, in order.
+before the loop, by the same expressions (the bounds not even computed where the bus power is
+certainly within them, :func:`~tractive.engine.kernels.battery.within_bounds`); the energies
+are summed after the loop, in order.
 
 Energy bookkeeping closes exactly: E_battery = E_wheel,net + L_gear + L_motor + L_battery +
 L_brakes + E_aux + E_HVAC + E_heater, and E_wheel,net = E_RR + E_AD + E_G + E_inertia.
@@ -115,13 +117,16 @@ from ...units import RADPS_TO_RPM
 from . import group as gr
 from . import trace as tr
 from .battery import (
+    battery_limits,
+    battery_state,
     battery_update,
-    battery_window,
+    clear_constants,
     lumped_step,
     ocv_energy,
     ocv_segments,
     segment_of,
     weather_at_step,
+    within_bounds,
 )
 from .group import GROUP, many_flags, road_load_coefficients
 from .j2951 import N_J2951, j2951_into
@@ -143,6 +148,7 @@ from .step import (  # noqa: F401  (limit_series: the compiled calls read it fro
     SLACK,
     bounded_step,
     driven_load,
+    driver_demand,
     envelope,
     limit_series,
     mean_grade,
@@ -151,7 +157,7 @@ from .step import (  # noqa: F401  (limit_series: the compiled calls read it fro
     resistance,
     seek,
 )
-from .tablestep import table_step
+from .tablestep import battery_of_step, table_step
 from .tolerance import N_TOLERANCE, time_lag, tolerance_into
 
 
@@ -232,6 +238,8 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
     soc_lo, e_lo, chg_max = soc_min, e_min, p_chg_max
     q_cab = p_hvac = p_heater = p_load = 0.0
     e_hvac = e_heater = e_hvac_unserved = 0.0
+    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, res, inv_cap, dt, soc_min, soc_max,
+                                          p_chg_max, table)
     for j in range(j0, m):
         d = dt[j]
         inv_d = 1.0 / d
@@ -243,48 +251,46 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
             soc_lo = soc_max - (soc_max - soc_min) * q_factor
             e_lo = ocv_energy(soc_lo, segment_of(soc_lo, cs), cs, slope, icept, cum)
             chg_max = min(p_chg_max, p.charge_rate_w * c_factor)
-        # the battery at the start of the step: V_oc(SOC) and the window's power limits
-        seg, ocv, r_eff, p_avail, p_chg, p_soc = battery_window(
-            soc, seg, d, inv_d, res, cap, inv_cap, soc_lo, e_lo, soc_max, e_max, p_dis, chg_max,
-            cs, slope, icept, cum)
-        soc_bound = p_avail == p_soc
-        window_chg = p_chg < chg_max
-        # the HVAC and the pack heater are fed first: what is left drives (and regeneration
-        # may charge that much more); 0 without the weather (a constant then, not a function
-        # of the SOC: the next step's battery does not wait for this one's power bounds)
-        served = 0.0
-        if thermal:
-            served = min(p_load, max(p_avail, 0.0))
-            p_avail -= served
-            p_chg += served
-
         # the driver's demand
-        if forward:
-            err = target[j] - v
-            kp_dt = min(kp * d, 1.0)
-            stopped = target[j] == 0.0 and target[j + 1] == 0.0
-            if stopped:
-                integ = 0.0
-            v_des = target[j + 1] - (1.0 - kp_dt) * err + ki * d * integ
-            if v_des < 0.0:
-                v_des = 0.0
-        else:
-            err = 0.0
-            stopped = False
-            v_des = target[j + 1]
+        err, stopped, v_des, integ = driver_demand(forward, target, j, v, d, kp, ki, integ)
 
-        # on the trace, within the table's limits and the battery's: the table's step
-        if table and v == target[j] and v_des == target[j + 1] and tab[tr.T_CLASS, j] >= 0.0:
-            taken, soc, depleted = table_step(
-                tab, j, p_avail, p_chg, served, soc, seg, ocv, r_eff, soc_bound, p_soc, soc_lo,
-                depleted, d, res, cap, inv_cap, soc_min, soc_max, aux, cs, slope, icept)
-            if taken:
-                if forward and not stopped:
-                    integ += err * d
-                x += tab[tr.T_MOVED, j]
-                v = v_des
-                speed_out[j + 1] = v
-                continue
+        # the battery at the start of the step: V_oc(SOC), and on the trace within the table's
+        # limits and certainly within the battery's bounds, the table's step without them
+        seg, ocv, r_eff = battery_state(soc, seg, d, res, inv_cap, cs, slope, icept)
+        on_table = table and v == target[j] and v_des == target[j + 1] \
+            and tab[tr.T_CLASS, j] >= 0.0
+        taken = on_table and within_bounds(tab[tr.T_BUS, j], tab[tr.T_CLASS, j], soc, ocv, r_eff,
+                                           cap * inv_d, soc_lo, soc_max, p_dis, chg_max, v_lo,
+                                           r_hi, p_clear)
+        if taken:
+            soc, depleted = battery_of_step(tab, j, tab[tr.T_BUS, j], soc, seg, ocv, r_eff, soc_lo,
+                                            depleted, d, res, cap, inv_cap, soc_min, soc_max, aux,
+                                            cs, slope, icept)
+        else:   # the window's power limits
+            p_avail, p_chg, p_soc = battery_limits(soc, seg, ocv, r_eff, inv_d, res, cap, soc_lo,
+                                                   e_lo, soc_max, e_max, p_dis, chg_max, cs,
+                                                   slope, icept, cum)
+            soc_bound = p_avail == p_soc
+            window_chg = p_chg < chg_max
+            # the HVAC and the pack heater are fed first: what is left drives (and regeneration
+            # may charge that much more); 0 without the weather
+            served = 0.0
+            if thermal:
+                served = min(p_load, max(p_avail, 0.0))
+                p_avail -= served
+                p_chg += served
+            if on_table:   # the table's step, if the battery's bounds allow it
+                taken, soc, depleted = table_step(
+                    tab, j, p_avail, p_chg, served, soc, seg, ocv, r_eff, soc_bound, p_soc,
+                    soc_lo, depleted, d, res, cap, inv_cap, soc_min, soc_max, aux, cs, slope,
+                    icept)
+        if taken:
+            if forward and not stopped:
+                integ += err * d
+            x += tab[tr.T_MOVED, j]
+            v = v_des
+            speed_out[j + 1] = v
+            continue
 
         # the demanded step, if it is within every limit
         k = seek(x, k, pos, nseg) if nseg > 0 else 0

@@ -97,6 +97,33 @@ def regen_fade(vbar, p):
 # --- the route ------------------------------------------------------------------------------
 
 @njit(cache=True, inline="always", error_model="numpy")
+def driver_demand(forward, target, j, v, d, kp, ki, integ):
+    r"""The driver's demand for step j: (speed error e [m/s], whether the cycle stands still,
+    the demanded end speed v_des [m/s], the integrator ∫e dt [m], reset while it stands still).
+
+    The backward driver demands the cycle's next speed; the forward one is a PI controller on
+    e = v_cycle(t_j) − v with gains K_p [1/s] and K_i [1/s²] (the caller adds e·Δt to the
+    integrator after a step the cycle does not stand still in):
+
+    .. math::
+
+        v_{des} = \max\bigl(0,\ v_{cycle}(t_{j+1}) - (1 - \min(K_p\Delta t, 1))\,e
+                  + K_i\,\Delta t\,{\textstyle\int} e\,dt\bigr)
+    """
+    if not forward:
+        return 0.0, False, target[j + 1], integ
+    err = target[j] - v
+    kp_dt = min(kp * d, 1.0)
+    stopped = target[j] == 0.0 and target[j + 1] == 0.0
+    if stopped:
+        integ = 0.0
+    v_des = target[j + 1] - (1.0 - kp_dt) * err + ki * d * integ
+    if v_des < 0.0:
+        v_des = 0.0
+    return err, stopped, v_des, integ
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def seek(x, k, pos, nseg):
     """The route segment that holds position x, searching forward from segment k (the segment
     k with pos[k] ≤ x < pos[k+1]; zero-length segments are passed: standing, the one ahead)."""

@@ -70,14 +70,29 @@ def table_step(tab, j, p_avail, p_chg, served, soc, seg, ocv, r_eff, soc_bound, 
         and (cls != 2.0 or p_bus >= -p_chg)
     if taken:
         p_term = p_bus + served
-        current, soc = battery_update(p_term, soc, seg, ocv, r_eff, d, res, cap, inv_cap,
-                                      soc_min, soc_max, cs, slope, icept)
-        loss_batt = res * current * current
         if soc_bound and p_term >= p_soc * (1.0 - 1e-9):
             depleted = 1.0
-        if soc <= soc_lo + 1e-12 and p_term > 0.0:
-            depleted = 1.0
-        tab[tr.T_CHEM, j] = (p_term + loss_batt) * d
-        tab[tr.T_LBATT, j] = loss_batt * d
-        tab[tr.T_AUX, j] = aux * d
+        soc, depleted = battery_of_step(tab, j, p_term, soc, seg, ocv, r_eff, soc_lo, depleted,
+                                        d, res, cap, inv_cap, soc_min, soc_max, aux, cs, slope,
+                                        icept)
     return taken, soc, depleted
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def battery_of_step(tab, j, p_term, soc, seg, ocv, r_eff, soc_lo, depleted, d, res, cap, inv_cap,
+                    soc_min, soc_max, aux, cs, slope, icept):
+    """The battery's half of step j taken from the table at terminal power *p_term* [W]: the
+    SOC at its end and the depleted flag (set when the SOC reaches *soc_lo* discharging);
+    rows T_CHEM, T_LBATT and T_AUX of column j written. The arguments are
+    :func:`table_step`'s; the loop calls it alone where
+    :func:`~tractive.engine.kernels.battery.within_bounds` holds (the step then certainly
+    within the battery's bounds and short of P_SOC)."""
+    current, soc = battery_update(p_term, soc, seg, ocv, r_eff, d, res, cap, inv_cap, soc_min,
+                                  soc_max, cs, slope, icept)
+    loss_batt = res * current * current
+    if soc <= soc_lo + 1e-12 and p_term > 0.0:
+        depleted = 1.0
+    tab[tr.T_CHEM, j] = (p_term + loss_batt) * d
+    tab[tr.T_LBATT, j] = loss_batt * d
+    tab[tr.T_AUX, j] = aux * d
+    return soc, depleted

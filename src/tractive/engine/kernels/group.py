@@ -32,8 +32,16 @@ from __future__ import annotations
 from numba import njit
 
 from . import trace as tr
-from .battery import battery_window, ocv_energy, ocv_segments, segment_of
-from .tablestep import table_step
+from .battery import (
+    battery_limits,
+    battery_state,
+    clear_constants,
+    ocv_energy,
+    ocv_segments,
+    segment_of,
+    within_bounds,
+)
+from .tablestep import battery_of_step, table_step
 
 #: Vehicles stepped side by side (the lanes of :func:`lockstep`; the last group of a call may hold
 #: fewer)
@@ -48,12 +56,13 @@ S_START, S_SOC, S_SEG, S_X, S_DEPLETED, S_TABLE = range(N_STATE)
 
 #: A vehicle's battery constants in the group: R [Ω], Q [C], 1/Q [1/C], the SOC window [-], the
 #: OCV energy at its ends [V], the most discharge and charge power [W], the auxiliaries [W], the
-#: knots of its OCV curve
+#: constants of the battery's shortcut (V_lo [V], R_hi [Ω], P_clear [W]:
+#: :func:`~tractive.engine.kernels.battery.clear_constants`), the knots of its OCV curve
 CONSTANTS = ("res", "cap", "inv_cap", "soc_min", "soc_max", "e_min", "e_max", "p_dis", "p_chg",
-             "aux", "knots")
+             "aux", "v_lo", "r_hi", "p_clear", "knots")
 N_CONST = len(CONSTANTS)
 C_RES, C_CAP, C_INV_CAP, C_SOC_MIN, C_SOC_MAX, C_E_MIN, C_E_MAX = range(7)
-C_P_DIS, C_P_CHG, C_AUX, C_NC = range(7, N_CONST)
+C_P_DIS, C_P_CHG, C_AUX, C_V_LO, C_R_HI, C_P_CLEAR, C_NC = range(7, N_CONST)
 
 
 @njit(cache=True, error_model="numpy")
@@ -110,6 +119,9 @@ def group_start(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc
         c[C_P_DIS], c[C_P_CHG] = p.max_discharge_power_w, p.max_charge_power_w
         c[C_AUX], c[C_NC] = p.aux_power_w, float(nc)
         table = level and p.thermal_on <= 0.0 and not keep
+        c[C_V_LO], c[C_R_HI], c[C_P_CLEAR] = clear_constants(
+            cs, slope, icept, p.resistance_ohm, 1.0 / p.capacity_c, dt, p.soc_min, p.soc_max,
+            p.max_charge_power_w, table)
         if table:
             tr.trace_table(dt, target, p, mspd[t], mtrq[t], meff[t], mgen[t], tab[q])
         s = state[q]
@@ -132,24 +144,34 @@ def lane_of(state, ocv, const, tab, speed, lane, target):
     return ((on, s[S_SOC], int(s[S_SEG]), s[S_X], s[S_DEPLETED], 0),
             (ocv[q, 0, :nc], ocv[q, 1, :nc - 1], ocv[q, 2, :nc - 1], ocv[q, 3, :nc]),
             (c[C_RES], c[C_CAP], c[C_INV_CAP], c[C_SOC_MIN], c[C_SOC_MAX], c[C_E_MIN],
-             c[C_E_MAX], c[C_P_DIS], c[C_P_CHG], c[C_AUX]), tab[q], speed[q])
+             c[C_E_MAX], c[C_P_DIS], c[C_P_CHG], c[C_AUX], c[C_V_LO], c[C_R_HI], c[C_P_CLEAR]),
+            tab[q], speed[q])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def lane_step(lane, j, d, inv_d, t1, segments, constants, tab, speed):
-    """Step j of a lane's vehicle from its table, as the loop would (its battery's bounds
-    (:func:`~tractive.engine.kernels.battery.battery_window`), then
+    """Step j of a lane's vehicle from its table, as the loop would (where
+    :func:`~tractive.engine.kernels.battery.within_bounds` holds, without the battery's bounds;
+    else with them (:func:`~tractive.engine.kernels.battery.battery_limits`), then
     :func:`~tractive.engine.kernels.tablestep.table_step`), or its leaving the lockstep."""
     on, soc, seg, x, depleted, start = lane
     if not on:
         return lane
     cs, slope, icept, cum = segments
-    res, cap, inv_cap, soc_min, soc_max, e_min, e_max, p_dis, p_chg_max, aux = constants
-    seg, v_oc, r_eff, p_avail, p_chg, p_soc = battery_window(
-        soc, seg, d, inv_d, res, cap, inv_cap, soc_min, e_min, soc_max, e_max, p_dis, p_chg_max,
-        cs, slope, icept, cum)
-    taken = False
-    if tab[tr.T_CLASS, j] >= 0.0:
+    res, cap, inv_cap, soc_min, soc_max, e_min, e_max, p_dis, p_chg_max, aux, v_lo, r_hi, \
+        p_clear = constants
+    seg, v_oc, r_eff = battery_state(soc, seg, d, res, inv_cap, cs, slope, icept)
+    cls = tab[tr.T_CLASS, j]
+    taken = cls >= 0.0 and within_bounds(tab[tr.T_BUS, j], cls, soc, v_oc, r_eff, cap * inv_d,
+                                         soc_min, soc_max, p_dis, p_chg_max, v_lo, r_hi, p_clear)
+    if taken:
+        soc, depleted = battery_of_step(tab, j, tab[tr.T_BUS, j], soc, seg, v_oc, r_eff, soc_min,
+                                        depleted, d, res, cap, inv_cap, soc_min, soc_max, aux,
+                                        cs, slope, icept)
+    elif cls >= 0.0:
+        p_avail, p_chg, p_soc = battery_limits(soc, seg, v_oc, r_eff, inv_d, res, cap, soc_min,
+                                               e_min, soc_max, e_max, p_dis, p_chg_max, cs,
+                                               slope, icept, cum)
         taken, soc, depleted = table_step(
             tab, j, p_avail, p_chg, 0.0, soc, seg, v_oc, r_eff, p_avail == p_soc, p_soc, soc_min,
             depleted, d, res, cap, inv_cap, soc_min, soc_max, aux, cs, slope, icept)

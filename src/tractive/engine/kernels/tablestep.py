@@ -13,7 +13,10 @@ current and the SOC at the end of the step
     SOC \leftarrow SOC - I\,\Delta t/Q,\qquad P_{chem} = P_{term} + R I^2
 
 (the equations of :mod:`tractive.engine.kernels.loop`), the depleted flag, and the step's battery
-energies written to the table's rows. One function, inlined where it is called: the loop's step
+energies written to the table's rows. Two functions, inlined where they are called:
+:func:`table_step` checks the bounds and takes the step with :func:`battery_of_step`, which the
+callers also call alone where the bus power is certainly within the bounds
+(:func:`~tractive.engine.kernels.battery.within_bounds`). The loop's step
 (:func:`tractive.engine.kernels.loop.drive`) and the grouped pass over several vehicles
 (:mod:`tractive.engine.kernels.group`) run the very same operations, so the same numbers bit for
 bit.

@@ -94,7 +94,7 @@ def regen_fade(vbar, p):
 
 
 
-# --- the route ------------------------------------------------------------------------------
+# --- the driver -----------------------------------------------------------------------------
 
 @njit(cache=True, inline="always", error_model="numpy")
 def driver_demand(forward, target, j, v, d, kp, ki, integ):
@@ -122,6 +122,8 @@ def driver_demand(forward, target, j, v, d, kp, ki, integ):
         v_des = 0.0
     return err, stopped, v_des, integ
 
+
+# --- the route ------------------------------------------------------------------------------
 
 @njit(cache=True, inline="always", error_model="numpy")
 def seek(x, k, pos, nseg):

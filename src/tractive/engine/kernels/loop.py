@@ -500,12 +500,10 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
         v = v1
         speed_out[j + 1] = v
         err_max = max(err_max, abs(target[j + 1] - v))
-    for j in range(m):   # the energies of the steps, summed in their order
-        wheel = tab[tr.T_WHEEL, j]
-        if wheel > 0.0:
-            e_pos += wheel
-        else:
-            e_neg += wheel
+    for j in range(m):   # the energies of the steps, summed in their order (the wheel's work
+        wheel = tab[tr.T_WHEEL, j]    # by sign with selections: a branch mispredicts the signs)
+        e_pos += wheel if wheel > 0.0 else 0.0
+        e_neg += 0.0 if wheel > 0.0 else wheel
         e_net += wheel
         e_bat += tab[tr.T_CHEM, j]
         e_regen -= tab[tr.T_REGEN, j]

@@ -22,6 +22,7 @@ from tractive.engine.kernels.battery import (
     battery_limits,
     battery_state,
     clear_constants,
+    longest_step,
     ocv_energy,
     segment_of,
     within_bounds,
@@ -83,8 +84,8 @@ def test_the_shortcut_takes_the_step_the_full_bounds_take(c):
     res, cap, soc, soc_lo, soc_max = c["res"], c["cap"], c["soc"], c["soc_min"], c["soc_max"]
     e_lo = ocv_energy(soc_lo, segment_of(soc_lo, cs), cs, slope, icept, cum)
     e_max = ocv_energy(soc_max, segment_of(soc_max, cs), cs, slope, icept, cum)
-    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, res, 1.0 / cap, c["dts"], soc_lo,
-                                          soc_max, c["chg_max"])
+    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, res, 1.0 / cap,
+                                          longest_step(c["dts"]), soc_lo, soc_max, c["chg_max"])
     for d in c["dts"]:
         seg, ocv, r_eff = battery_state(soc, 0, d, res, 1.0 / cap, cs, slope, icept)
         p_avail, p_chg, p_soc = battery_limits(
@@ -116,7 +117,8 @@ def test_the_shortcut_holds_in_the_middle_of_the_window_and_not_at_its_edges():
     cs, slope, icept, _ = _curve([330.0, 380.0, 400.0], [0.0, 0.5, 1.0])
     cap = 40.0 * 3.6e6 / 360.0
     dts = np.ones(3)
-    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, 0.1, 1.0 / cap, dts, 0.05, 0.95, 1e5)
+    assert longest_step(dts) == 1.0 and longest_step(np.array([0.5, 2.5, 1.0])) == 2.5
+    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, 0.1, 1.0 / cap, 1.0, 0.05, 0.95, 1e5)
     assert v_lo == 330.0 and p_clear == 0.5 * 330.0**2 / (4.0 * r_hi)
 
     def holds(soc, p_bus, cls):
@@ -129,5 +131,5 @@ def test_the_shortcut_holds_in_the_middle_of_the_window_and_not_at_its_edges():
     assert not holds(0.5, -2e5, 2.0)           # beyond the most charge power
     assert not holds(0.95, -1e3, 2.0)          # a full window takes no regeneration
     assert not holds(0.05 + 1e-9, 1e3, 1.0)    # an empty window's P_SOC is not the transfer limit
-    off = clear_constants(cs, slope, icept, 0.1, 1.0 / cap, dts, 0.05, 0.95, -1.0)
+    off = clear_constants(cs, slope, icept, 0.1, 1.0 / cap, 1.0, 0.05, 0.95, -1.0)
     assert off == (np.inf, 0.0, -np.inf)

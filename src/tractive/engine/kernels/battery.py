@@ -240,9 +240,19 @@ def battery_limits(soc, seg, ocv, r_eff, inv_d, res, cap, soc_lo, e_lo, soc_max,
 
 
 @njit(cache=True, error_model="numpy")
-def clear_constants(cs, slope, icept, res, inv_cap, dt, soc_lo, soc_max, chg_max, used=True):
-    r"""A vehicle's constants for :func:`within_bounds` over a cycle of steps *dt* [s]:
-    (V_lo [V], R_hi [Ω], P_clear [W]); the shortcut off where it is not *used*.
+def longest_step(dt):
+    """The longest of the steps *dt* [s] (0 for none)."""
+    d_max = 0.0
+    for d in dt:
+        d_max = max(d_max, d)
+    return d_max
+
+
+@njit(cache=True, error_model="numpy")
+def clear_constants(cs, slope, icept, res, inv_cap, d_max, soc_lo, soc_max, chg_max, used=True):
+    r"""A vehicle's constants for :func:`within_bounds` over a cycle whose longest step is
+    *d_max* [s] (:func:`longest_step`): (V_lo [V], R_hi [Ω], P_clear [W]); the shortcut off
+    where it is not *used*.
 
     V_lo is the lowest V_oc of the curve (at a knot: it is piecewise linear), R_hi the largest
     R_eff of a step, and P_clear = ½·V_lo²/(4·R_hi), half the smallest transfer limit
@@ -252,9 +262,7 @@ def clear_constants(cs, slope, icept, res, inv_cap, dt, soc_lo, soc_max, chg_max
     if not used:
         return np.inf, 0.0, -np.inf
     nc = cs.size
-    d_max, v_lo, s_hi = 0.0, np.inf, 0.0
-    for d in dt:
-        d_max = max(d_max, d)
+    v_lo, s_hi = np.inf, 0.0
     for k in range(nc - 1):
         v_lo = min(v_lo, icept[k] + slope[k] * cs[k], icept[k] + slope[k] * cs[k + 1])
         s_hi = max(s_hi, slope[k])

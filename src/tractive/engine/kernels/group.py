@@ -36,6 +36,7 @@ from .battery import (
     battery_limits,
     battery_state,
     clear_constants,
+    longest_step,
     ocv_energy,
     ocv_segments,
     segment_of,
@@ -101,6 +102,7 @@ def group_start(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc
         Filled with each vehicle's state at the cycle's start (:data:`STATE`).
     """
     level = route[3] == 0
+    d_max = longest_step(dt)
     for q in range(tab.shape[0]):
         i = i0 + q
         t = i * own
@@ -120,7 +122,7 @@ def group_start(dt, target, route, params, i0, own, mspd, mtrq, meff, mgen, osoc
         c[C_AUX], c[C_NC] = p.aux_power_w, float(nc)
         table = level and p.thermal_on <= 0.0 and not keep
         c[C_V_LO], c[C_R_HI], c[C_P_CLEAR] = clear_constants(
-            cs, slope, icept, p.resistance_ohm, 1.0 / p.capacity_c, dt, p.soc_min, p.soc_max,
+            cs, slope, icept, p.resistance_ohm, 1.0 / p.capacity_c, d_max, p.soc_min, p.soc_max,
             p.max_charge_power_w, table)
         if table:
             tr.trace_table(dt, target, p, mspd[t], mtrq[t], meff[t], mgen[t], tab[q])

@@ -121,6 +121,7 @@ from .battery import (
     battery_state,
     battery_update,
     clear_constants,
+    longest_step,
     lumped_step,
     ocv_energy,
     ocv_segments,
@@ -238,8 +239,9 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
     soc_lo, e_lo, chg_max = soc_min, e_min, p_chg_max
     q_cab = p_hvac = p_heater = p_load = 0.0
     e_hvac = e_heater = e_hvac_unserved = 0.0
-    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, res, inv_cap, dt, soc_min, soc_max,
-                                          p_chg_max, table)
+    shortcut = table and j0 < m     # (off with no step left after a cycle in the lockstep)
+    v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, res, inv_cap, longest_step(dt) if
+                                          shortcut else 0.0, soc_min, soc_max, p_chg_max, shortcut)
     for j in range(j0, m):
         d = dt[j]
         inv_d = 1.0 / d

@@ -187,18 +187,6 @@ def segment_of(x, cs):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def battery_window(soc, seg, d, inv_d, res, cap, inv_cap, soc_lo, e_lo, soc_max, e_max, p_dis,
-                   chg_max, cs, slope, icept, cum):
-    r"""The battery at the start of a step: (OCV segment, V_oc [V], R_eff [Ω], the most
-    terminal power P_avail [W], the most charge power P_charge [W], P_SOC [W]):
-    :func:`battery_state`, then :func:`battery_limits`."""
-    seg, ocv, r_eff = battery_state(soc, seg, d, res, inv_cap, cs, slope, icept)
-    p_avail, p_chg, p_soc = battery_limits(soc, seg, ocv, r_eff, inv_d, res, cap, soc_lo, e_lo,
-                                           soc_max, e_max, p_dis, chg_max, cs, slope, icept, cum)
-    return seg, ocv, r_eff, p_avail, p_chg, p_soc
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def battery_state(soc, seg, d, res, inv_cap, cs, slope, icept):
     r"""(OCV segment, V_oc [V], R_eff [Ω]) at SOC *soc* for a step of *d* [s], the segment
     searched from *seg*.

@@ -46,7 +46,7 @@ def table_step(tab, j, p_avail, p_chg, served, soc, seg, ocv, r_eff, soc_bound, 
     p_avail, p_chg, served : float
         The most terminal power [W] left for the drive, the most charge power [W], the power
         served to the HVAC and the heater [W]
-        (:func:`~tractive.engine.kernels.battery.battery_window`).
+        (:func:`~tractive.engine.kernels.battery.battery_limits`).
     soc, seg, ocv, r_eff : float, int, float, float
         The SOC at the start of the step, its OCV segment, V_oc [V] and R_eff [Ω].
     soc_bound, p_soc : bool, float

@@ -5,13 +5,15 @@
 - :mod:`~tractive.engine.kernels.step` — the one time step: the motor's envelope and loss, the
   regeneration fade, the grade looked up by position, the resistances, and the step within every
   limit (bisection on the end speed);
-- :mod:`~tractive.engine.kernels.battery` — the battery's current, SOC window and OCV segments, and
+- :mod:`~tractive.engine.kernels.battery` — the battery's current, SOC window and OCV segments, the
+  shortcut that decides without the window's bounds that a step's bus power is within them, and
   the weather of a step (cabin and pack temperatures, the HVAC and the heater);
 - :mod:`~tractive.engine.kernels.trace` — the steps on the trace of a level route, their
   SOC-independent half computed before the loop (the loop takes them where the car is on the
   trace and no limit binds);
 - :mod:`~tractive.engine.kernels.tablestep` — the battery's half of a step taken from that table
-  (one function, inlined into the loop and into any pass that takes the same steps);
+  (inlined into the loop and into any pass that takes the same steps: the bounds checked, or not
+  where the shortcut holds);
 - :mod:`~tractive.engine.kernels.group` — many vehicles over one cycle in small groups: their
   steps from the table side by side (their SOC chains overlap in the core), each vehicle handed to
   the loop at the step where it leaves the trace;

@@ -295,6 +295,7 @@ def simulate_forward(
         "vehicle": car, "cycle": cyc, "summary": summary, "series": series,
         "tolerance_spec": tolerance, "engine_output": engine})
 
+
 @dataclass(frozen=True)
 class _Layout:
     """Where :func:`simulate_forward` finds each summary key in the list of the compiled call's

@@ -342,10 +342,11 @@ class Memo:
         hit = self._ids.get(id(key))          # (peek's first look, without the call)
         if hit is not None and hit[0]() is key:
             return hit[1]
-        value = self.peek(key)
+        value = self._table.get(key)
         if value is None:
             value = make(key)
-            self.put(key, value)
+            self._table[key] = value
+        self._remember(key, value)
         return value
 
     def _remember(self, key: Any, value: Any) -> None:

@@ -195,7 +195,9 @@ class Car:
         self.curve = b.ocv_curve
         self.capacity_c = b.usable_energy_j / ocv_integral(b.soc_min, b.soc_max, *self.curve)
         self.charger_eff = c.charger.efficiency
-        self.w_max = mot.max_speed_rpm * RPM_TO_RADPS
+        self.w_max = mot.max_speed_rpm * RPM_TO_RADPS     # (the loss model's ω_max)
+        # the top speed at the motor: its own limit, or the speed limiter's when lower
+        self.w_top = min(self.w_max, self.gear / self.r * c.speed_limit_mps)
         self.mot = mot
         self.res_ref, self.soc_lo, self.chg_max = self.res, self.soc_min, self.p_chg_max
         hv, bt, env = c.hvac, c.battery_thermal, c.environment
@@ -279,13 +281,13 @@ class Car:
     def brake_limit(self, ph: Phase) -> float:
         """The most braking force of the four tyres (a magnitude) [N]; the brakes slow the
         rotating parts directly."""
-        return _f(traction_limit(self.mu, ph.normal_n)) - self.m_rot * ph.accel
+        return max(_f(traction_limit(self.mu, ph.normal_n)) - self.m_rot * ph.accel, 0.0)
 
     # --- the motor ------------------------------------------------------------------------
 
     def envelope(self, w: float) -> float:
         m = self.mot
-        return _f(max_motor_torque(w, m.peak_torque_nm, m.peak_power_w, self.w_max))
+        return _f(max_motor_torque(w, m.peak_torque_nm, m.peak_power_w, self.w_top))
 
     def loss(self, torque: float, w: float) -> float:
         m = self.mot
@@ -442,8 +444,11 @@ def _bounded_brake(car: Car, route: Route, x: float, v: float, v_des: float,
     hi = v
     while not feasible(hi):              # a steep descent: it speeds up even with the brakes on
         hi = 2.0 * hi + 1.0
-    _lo, hi = _bisect(lambda s: not feasible(s), v_des, hi)
-    return hi, 1.0, BRAKE_TRACTION
+    lo, hi = _bisect(lambda s: not feasible(s), v_des, hi)
+    # no grip left to brake with (spinning the wheels up takes it all): the step coasts, kept
+    # on the side that needs no drive force
+    ph = car.phase(route, x, v, hi, d)
+    return (lo if car.meq * ph.accel + ph.resistance > 0.0 else hi), 1.0, BRAKE_TRACTION
 
 
 SERIES = ("speed_mps", "distance_m", "grade", "acceleration_mps2", "force_rolling_n",
@@ -513,13 +518,20 @@ def reference_run(vehicle: Vehicle, cycle: DriveCycle, *, model: str = "backward
             v_des = max(target[j + 1] - (1.0 - min(kp * d, 1.0)) * err + ki * d * integ, 0.0)
         else:
             err, stopped, v_des = 0.0, False, float(target[j + 1])
+        # beyond the top speed the demand is the top speed (a descent brakes to hold it)
+        capped = car.motor_speed(v_des) > car.w_top
+        if capped:
+            v_des = car.w_top / (car.gear / car.r)
 
         # the demanded step, if within every limit
         want = car.phase(route, x, v, v_des, d)
         f_des = car.meq * want.accel + want.resistance
-        which, frac, v1 = NONE, 1.0, v_des
+        which, frac, v1 = (MOTOR if capped else NONE), 1.0, v_des
         if v == 0.0 and v_des == 0.0:
             frac = 0.0
+            # held by the brakes; on a slope the tyres cannot hold, the step says so
+            if abs(want.f_grade) > _f(traction_limit(car.mu, want.normal_n)) * (1.0 + SLACK):
+                which = BRAKE_TRACTION
         elif f_des > 0.0:
             w = car.motor_speed(want.vbar)
             torque = car.torque_from_force(f_des)

@@ -352,7 +352,29 @@ CASES = {
             "battery.internal_resistance_ohm": 0.1,
             "battery_thermal.heater_power_w": 2000.0, "battery_thermal.heat_capacity_j_per_k":
             5000.0, "battery_thermal.conductance_to_ambient_w_per_k": 2.0}), _udds_twice),
+    # 10 m/s held on a 45° descent on ice with heavy wheels: spinning the wheels up takes more
+    # than the tyres' grip, so there is none left to brake with (the car coasts, nothing drives)
+    "icy_descent_no_grip": (
+        LECTURE.with_updates({"tires.friction_coefficient": 0.05,
+                              "tires.wheel_inertia_kgm2": 4.0}),
+        lambda: DriveCycle(np.arange(30.0), np.full(30, 10.0), np.full(30, -1.0),
+                           name="icy 45° descent")),
+    # 200 km/h asked for down 8 %: the car brakes to hold its top speed (the motor's, then a
+    # speed limiter's)
+    "overspeed_descent": (LECTURE, lambda: _overspeed()),
+    "overspeed_descent_limiter": (
+        LECTURE.with_updates({"drivetrain.max_vehicle_speed_kmh": 120.0}), lambda: _overspeed()),
+    # parked on an 8 % slope on ice (tan θ > μ): the model holds it, and says the tyres cannot
+    "parked_on_ice": (LECTURE.with_updates({"tires.friction_coefficient": 0.05}),
+                      lambda: DriveCycle(np.arange(20.0), np.zeros(20), np.full(20, -0.08),
+                                         name="parked, 8 % down")),
 }
+
+
+def _overspeed() -> DriveCycle:
+    t = np.arange(120.0)
+    return DriveCycle(t, np.minimum(t, 200.0 * KMH_TO_MPS), np.full(t.size, -0.08),
+                      name="200 km/h down 8 %")
 
 
 @pytest.fixture(scope="module")
@@ -454,6 +476,65 @@ def test_hill_grade_is_looked_up_by_position(runs, model):
     rise = np.interp(s["distance_m"], cycle.distance_m, cycle.elevation_m)
     g = car.environment.gravity_mps2
     assert s["energy_grade_j"] == pytest.approx(car.mass_kg * g * rise, rel=1e-9, abs=1e-3)
+
+
+@pytest.mark.parametrize("model", ["backward", "forward"])
+def test_no_grip_to_brake_with_means_no_drive_torque(runs, model):
+    """By hand: the brakes can give −F ≤ μ·m·g·cos θ − (m_eq − m)·a; spinning these wheels up at
+    the descent's a ≈ g·sin θ (6.9 m/s²) takes (m_eq − m)·a ≈ 87·6.5 = 560 N > μ·m·g·cos θ =
+    0.05·1500·9.81·0.707 = 520 N. With no grip to brake with the car coasts: the motor neither
+    drives nor regenerates beyond rounding, the gear loses nothing, and it speeds up by
+    m_eq·a = m·g·sin θ − F_RR − F_AD."""
+    car, _cycle, ours, _ref = runs("icy_descent_no_grip", model)
+    s = ours.summary
+    assert not s["trace_met"] and s["limited_by_brake_traction_steps"] > 0
+    assert _series(ours, "power_motor_shaft_w").max() <= 1e-6
+    assert s["loss_gear_j"] >= 0.0
+    v = _series(ours, "speed_mps")
+    assert v[-1] > 100.0                              # it cannot hold 10 m/s
+    coasting = (_series(ours, "force_brake_limit_n") == 0.0)[1:]
+    assert coasting[:6].all()          # at first (then the drag slows the spin-up: grip again)
+    f = _series(ours, "force_total_n")[1:]
+    assert np.all(np.abs(f[coasting]) <= 1e-6 * car.mass_kg * 9.81)
+
+
+@pytest.mark.parametrize("model", ["backward", "forward"])
+@pytest.mark.parametrize("name", ["overspeed_descent", "overspeed_descent_limiter"])
+def test_top_speed_is_held_on_a_descent(runs, name, model):
+    """The lecture car's motor turns at most 12 000 rpm: 12 000·2π/60·r/G = 159.7 km/h (or the
+    limiter's 120 km/h). Down 8 % the car would speed up beyond it by gravity: it brakes to hold
+    it, F = F_RR + F_G + F_AD at the held speed (a = 0), a trace miss limited by the motor."""
+    car, _cycle, ours, _ref = runs(name, model)
+    s = ours.summary
+    v_top = car.speed_limit_mps
+    v = _series(ours, "speed_mps")
+    assert v.max() <= v_top * (1 + 1e-12)
+    assert _series(ours, "motor_speed_rpm").max() <= (v_top * car.drivetrain.gear_ratio
+                                                        / car.tires.wheel_radius_m
+                                                        * 60 / (2 * math.pi)) * (1 + 1e-9)
+    held = np.flatnonzero((v[:-1] == v.max()) & (v[1:] == v.max())) + 1
+    assert held.size > 20
+    theta = math.atan(-0.08)
+    res = resistive_forces(tractive.physics.resistance.resistance_params(car), v_top, theta,
+                           car.environment.wind_speed_mps)
+    assert _series(ours, "force_total_n")[held] == pytest.approx(float(res.total_n), rel=1e-9)
+    assert float(res.total_n) < 0.0                  # braking (regeneration, then the brakes)
+    assert np.all(_series(ours, "power_motor_shaft_w")[held] < 0.0)
+    assert not s["trace_met"] and s["limited_by_motor_steps"] >= held.size
+
+
+@pytest.mark.parametrize("model", ["backward", "forward"])
+def test_parked_on_a_slope_beyond_the_grip_is_said(runs, model):
+    """tan θ = 0.08 > μ = 0.05: the brakes cannot hold it (m·g·sin θ = 1173 N against
+    μ·m·g·cos θ = 733 N). Nothing here slides, so the car stays, and every step says a limit
+    bound (the backward model's trace is then not met; the forward model's is its speed band's,
+    which a car at rest keeps)."""
+    _car, cycle, ours, _ref = runs("parked_on_ice", model)
+    s = ours.summary
+    assert s["distance_m"] == 0.0 and s["trace_met"] == (model == "forward")
+    assert s["limited_by_brake_traction_steps"] == cycle.time_s.size - 1
+    dry = tractive.simulate(LECTURE, cycle, model=model).summary
+    assert dry["trace_met"] and dry["limited_by_brake_traction_steps"] == 0
 
 
 def test_battery_limited_launch_moves_off(runs):

@@ -45,11 +45,15 @@ F(v_{j+1}) = F_lim(v_{j+1}) by bisection (to 1e-13), where F_lim is the tightest
    transfer, :mod:`tractive.physics.traction`), where m_drv = (J_driven wheels + G²J_M/η_g)/r²
    is the inertia the motor accelerates directly — the tyre force accelerates m and the non-driven
    wheels only;
-4. braking, the four tyres: −(F − (m_eq − m)·a) ≤ μ·m·g·cos θ.
+4. braking, the four tyres: −(F − (m_eq − m)·a) ≤ μ·m·g·cos θ, and F ≤ 0 where spinning the
+   wheels up takes more than that grip (a steep icy descent: the car coasts; no tyre slip).
 
 If even the most force cannot keep the car moving (a wall; a margin below 1e-12 of the car's
 weight counts as none: it is within the rounding of the forces), it stops within the step after
 τ = m_eq·v_j/(F_res − F_lim) and the brakes hold it; a car at rest that cannot move off stays.
+A demand beyond the top speed ω_max·r/G (motor or limiter) is held at it (braking on a descent;
+limited by the motor); a car standing where |F_G| > μ·m·g·cos θ stays, limited by braking
+traction (nothing here slides).
 
 **The power flow** of the step as driven: driving, T = F·r/(G·η_g); braking, the regenerative
 torque T = max(F·share·fade(v̄)·r·η_g/G, −T_max(ω), −(μN_d − m_drv·a)·r·η_g/G) (the driven
@@ -99,13 +103,10 @@ are summed after the loop, row by row (:func:`~tractive.engine.kernels.trace.tab
 Energy bookkeeping closes exactly: E_battery = E_wheel,net + L_gear + L_motor + L_battery +
 L_brakes + E_aux + E_HVAC + E_heater, and E_wheel,net = E_RR + E_AD + E_G + E_inertia.
 
-Parameters travel as one numpy record per vehicle (:data:`VEHICLE`, named fields read as
-``p.mass_kg`` in the compiled code), the efficiency map and OCV curve as padded tables.
-``tests/engine_reference.py`` re-implements the step in plain numpy from the pure functions of
-:mod:`tractive.physics.forces`, :mod:`tractive.physics.powertrain` and
-:mod:`tractive.physics.traction`; the tests hold the two to 1e-9 on random vehicles and cycles
-with limits binding.
-
+Parameters travel as one numpy record per vehicle (:data:`VEHICLE`, read as ``p.mass_kg``),
+the efficiency map and OCV curve as padded tables. ``tests/engine_reference.py`` re-implements
+the step in plain numpy from :mod:`tractive.physics` (forces, powertrain, traction); the tests
+hold the two to 1e-9 on random vehicles and cycles with limits binding.
 """
 
 from __future__ import annotations
@@ -177,8 +178,7 @@ def run(dt, target, route, p, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, forwar
           summary, speed_out, series, keep, tab, table, zero, p.soc_start, zero, 0.0, 0.0, 0.0)
 
 
-# No reference counting (_nrt=False: the loop allocates nothing): each inlined helper taking an
-# array would count it on entry and exit of every step (~15 % of a step; docs/benchmarks.md).
+# _nrt=False, no reference counting (nothing allocated; counting arrays cost ~15 % of a step)
 @njit(cache=True, error_model="numpy", _nrt=False)
 def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, forward, kp, ki,
           summary, speed_out, series, keep, tab, table, j0, soc, seg, x, integ, depleted):
@@ -254,6 +254,8 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
             chg_max = min(p_chg_max, p.charge_rate_w * c_factor)
         # the driver's demand
         err, stopped, v_des, integ = driver_demand(forward, target, j, v, d, kp, ki, integ)
+        capped = gear_over_r * v_des > p.max_speed_radps    # beyond the top speed: held at it
+        v_des = p.max_speed_radps / gear_over_r if capped else v_des
 
         # the battery at the start of the step: V_oc(SOC), and on the trace within the table's
         # limits and certainly within the battery's bounds, the table's step without them
@@ -300,13 +302,15 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
         sin_t, cos_t = mean_grade(x, x + vbar * d, k, pos, sn, cs_route, nseg)
         f_roll, f_grade, f_aero = resistance(vbar, sin_t, cos_t, p)
         f_des = f_roll + f_grade + f_aero + meq * accel
-        which = LIM_NONE
+        which = LIM_MOTOR if capped else LIM_NONE
         frac = 1.0
         v1 = v_des
         have_loss = False
         demand_loss = 0.0
-        if v == 0.0 and v_des == 0.0:
-            frac = 0.0                                    # standing; the brakes hold it
+        if v == 0.0 and v_des == 0.0:                     # standing; the brakes hold it
+            frac = 0.0                                    # (where the tyres can: else said)
+            which = LIM_BRAKE_TRACTION if abs(f_grade) > mu * mass * grav * cos_t * (
+                1.0 + SLACK) else which
         elif f_des > 0.0:
             aw = gear_over_r * vbar
             torque = f_des * k_drive
@@ -324,7 +328,7 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
                 v1, frac, which = bounded_step(v, v_des, f_des, d, x, k, route, p_avail, p,
                                                mspd, mtrq, meff, mgen)
         elif f_des < 0.0:
-            lim = mu * mass * grav * cos_t - p.rotating_mass_kg * accel
+            lim = max(mu * mass * grav * cos_t - p.rotating_mass_kg * accel, 0.0)
             if -f_des > lim * (1.0 + SLACK):
                 v1, frac, which = bounded_step(v, v_des, f_des, d, x, k, route, p_avail, p,
                                                mspd, mtrq, meff, mgen)
@@ -443,14 +447,10 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
         if which != LIM_NONE:
             lim_steps += 1.0
             lim_time += d
-            if which == LIM_MOTOR:
-                n_motor += 1.0
-            elif which == LIM_BATTERY:
-                n_batt += 1.0
-            elif which == LIM_TRACTION:
-                n_trac += 1.0
-            else:
-                n_brake += 1.0
+            n_motor += 1.0 if which == LIM_MOTOR else 0.0
+            n_batt += 1.0 if which == LIM_BATTERY else 0.0
+            n_trac += 1.0 if which == LIM_TRACTION else 0.0
+            n_brake += 1.0 if which == LIM_BRAKE_TRACTION else 0.0
         f_short_max = max(f_short_max, short)
         if frac < 1.0 and v > 0.0:
             stall_time += d * (1.0 - frac)

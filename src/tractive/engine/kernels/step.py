@@ -273,13 +273,14 @@ def stall_limit(v0, tau, x0, k0, route, p_avail, p, mspd, mtrq, meff, mgen):
 @njit(cache=True, error_model="numpy")
 def brake_limit(v0, v1, d, x0, k0, route, p):
     """The most braking force the four tyres allow for the step v0 → v1, as a magnitude [N]:
-    μ·m·g·cos θ − (m_eq − m)·a (the brakes slow the rotating parts directly)."""
+    μ·m·g·cos θ − (m_eq − m)·a (the brakes slow the rotating parts directly), and 0 where
+    spinning the wheels up takes more than the grip (no tyre slip: the car coasts)."""
     pos, sn, cs, nseg = route
     vbar = 0.5 * (v0 + v1)
     _sin_t, cos_t = mean_grade(x0, x0 + vbar * d, k0, pos, sn, cs, nseg)
     accel = (v1 - v0) / d
-    return (p.friction_coefficient * p.mass_kg * p.gravity_mps2 * cos_t
-            - p.rotating_mass_kg * accel)
+    return max(p.friction_coefficient * p.mass_kg * p.gravity_mps2 * cos_t
+               - p.rotating_mass_kg * accel, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -342,7 +343,9 @@ def bounded_step(v, v_des, f_des, d, x, k, route, p_avail, p, mspd, mtrq, meff, 
             lo = mid
         else:
             hi = mid
-    return hi, 1.0, LIM_BRAKE_TRACTION
+    # (where the grip is 0 the step coasts: need ≈ 0 to the bisection's last digit; the side
+    # with need ≤ 0 keeps it a braking step, no drive torque from the motor)
+    return (lo if need(v, hi, d, x, k, route, p) > 0.0 else hi), 1.0, LIM_BRAKE_TRACTION
 
 
 # columns the limit pass reads and writes (integers: numba freezes them)

@@ -11,8 +11,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad, solve_ivp
 
+import tractive
 from tractive import InputError
 from tractive.physics.drivetrain import max_motor_torque, motor_torque_from_tractive_force
+from tractive.physics.limits import drive_force_limits
 from tractive.physics.resistance import resistive_forces
 from tractive.studies.dynamics import (
     ConstantEffort,
@@ -451,7 +453,28 @@ def test_torque_above_envelope_says_where():
         accelerate(LECTURE, 301.0, 10 * KMH_TO_MPS)
     with pytest.raises(InputError, match="above the motor's top speed"):
         accelerate(LECTURE, 10.0, 200 * KMH_TO_MPS)
-    assert accelerate(LECTURE, 300.0, 40 * KMH_TO_MPS).summary["peak_power_w"] > 0
+    assert accelerate(LECTURE, 250.0, 40 * KMH_TO_MPS).summary["peak_power_w"] > 0
+
+
+def test_constant_torque_beyond_the_grip_or_the_battery_is_refused():
+    """300 N·m through the 8.5 gear, 0.95 and 0.3 m is 8075 N at the front wheels; their grip
+    at a standstill is μ·N_f less what the weight transfer takes, about 6900 N: the run cannot
+    be made. With a 10 kW battery the lecture's default torque is the battery's at the target
+    (≈ 10 kW less the auxiliaries at 100 km/h), and the car tends to below 100 km/h with it."""
+    with pytest.raises(InputError, match="beyond the driven tyres' grip from 0 km/h on"):
+        accelerate(LECTURE, 300.0, 40 * KMH_TO_MPS)
+    weak = LECTURE.with_updates({"battery.max_discharge_power_w": 10e3})
+    with pytest.raises(InputError, match="beyond what the battery's power drives"):
+        accelerate(weak, 100.0, 100 * KMH_TO_MPS)
+    with pytest.raises(InputError, match="at a constant torque it never gets there"):
+        accelerate(weak)
+    empty = LECTURE.with_updates({"battery.initial_soc": LECTURE.battery.soc_min})
+    with pytest.raises(InputError, match="no traction power"):
+        accelerate(empty)
+    ice = LECTURE.with_updates({"tires.friction_coefficient": 0.05})
+    held = accelerate(ice)                       # the most torque the grip holds all the way
+    grip = drive_force_limits(ice, np.linspace(0.0, 100 * KMH_TO_MPS, 201)).traction_n.min()
+    assert held.motor_torque_nm * 8.5 * 0.95 / 0.3 == pytest.approx(grip, rel=1e-9)
 
 
 def test_default_torque_is_the_envelope_at_the_target():
@@ -520,18 +543,31 @@ def test_study_over_torques_and_mass():
 # --- the numerical solution for any effort ------------------------------------------------------
 
 
-def test_full_throttle_follows_the_envelope():
+def test_full_throttle_follows_the_envelope_within_the_grip():
+    """Full throttle is the most force the car gives: the lecture car's front tyres cannot pass
+    its 300 N·m at a standstill (8075 N at the wheels against about 6900 N of grip), so up to
+    the speed where the grip stops binding it is the tyres', then the envelope's."""
     num = simulate_effort(LECTURE, motor_torque_nm=FULL_THROTTLE, target_mps=100 * KMH_TO_MPS)
     w = num.speed_mps / 0.3 * 8.5
     limit = max_motor_torque(w, 300.0, 100e3, 12000 * math.pi / 30)
-    assert num.motor_torque_nm == pytest.approx(limit, rel=1e-12)
-    # faster than any constant torque the envelope allows to 100 km/h
+    assert np.all(num.motor_torque_nm <= limit * (1 + 1e-12))
+    perf = tractive.performance(LECTURE).summary
+    grip_up_to = perf["traction_limited_up_to_kmh"] * KMH_TO_MPS
+    assert 0.0 < grip_up_to < 100 * KMH_TO_MPS
+    free = num.speed_mps > grip_up_to * 1.01
+    assert num.motor_torque_nm[free] == pytest.approx(limit[free], rel=1e-12)
+    assert num.motor_torque_nm[0] < 0.9 * 300.0
+    # the full-throttle run of `tractive performance`, and faster than any constant torque
+    assert num.duration_s == pytest.approx(perf["time_0_100_kmh_s"], rel=1e-6)
     assert num.duration_s < accelerate(LECTURE).time_to_target_s
-    # the constant-torque part is the closed form with 300 N·m up to the corner speed
-    corner = 100e3 / 300 / 8.5 * 0.3
-    t_corner = float(ConstantEffort.from_vehicle(LECTURE, 300.0).time_to_speed(corner))
-    v_at = np.interp(t_corner, num.time_s, num.speed_mps)
-    assert v_at == pytest.approx(corner, rel=1e-3)
+
+
+def test_an_effort_beyond_the_grip_or_the_battery_says_so():
+    with pytest.raises(InputError, match="at t = 0 s, 0 km/h: beyond the driven tyres' grip"):
+        simulate_effort(LECTURE, motor_torque_nm=290.0, target_mps=30 * KMH_TO_MPS)
+    weak = LECTURE.with_updates({"battery.max_discharge_power_w": 10e3})
+    with pytest.raises(InputError, match="beyond what the battery's power drives"):
+        simulate_effort(weak, motor_torque_nm=100.0, target_mps=60 * KMH_TO_MPS)
 
 
 def test_torque_table_and_callable_agree_with_constants():

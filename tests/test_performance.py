@@ -254,3 +254,16 @@ def test_show_lists_the_payload_the_performance_runs_carry():
     assert bolt["curb_mass_kg"] == {"value": 1616.1, "source": "file"}
     lecture = resolve_vehicle("lecture").parameters()
     assert lecture["performance_payload_kg"] == {"value": None, "source": "default"}
+
+
+def test_at_the_bottom_of_the_soc_window_there_is_no_performance():
+    """At SOC_min the battery gives no traction power (P_SOC = 0), as in the cycle engine, which
+    does not move such a car at all: no acceleration time, no top speed, said plainly."""
+    lec = tractive.load_vehicle("lecture")
+    empty = lec.with_updates({"battery.initial_soc": lec.battery.soc_min})
+    assert tractive.simulate(empty, "udds").summary["distance_m"] == 0.0
+    with pytest.raises(tractive.InputError, match="no traction power"):
+        tractive.performance(empty)
+    just_above = lec.with_updates({"battery.initial_soc": lec.battery.soc_min + 0.01})
+    assert tractive.performance(just_above).summary["time_0_100_kmh_s"] == pytest.approx(
+        tractive.performance(lec).summary["time_0_100_kmh_s"], rel=1e-9)

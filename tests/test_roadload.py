@@ -214,9 +214,10 @@ def test_cli_estimate_and_fit(cli, tmp_path):
     (("roadload", "estimate", "--mass-kg", "1500", "--", "-5,0.1,0.02"), ("a ≥ 0", "--clamp")),
     (("range", "--road-load-us=-5,0.1,0.02", "--method", "epa"), ("--road-load-us", "a ≥ 0")),
     (("range", "--road-load-us", "30,0.1,-0.02", "--method", "wltp"), ("expected c > 0",)),
-    # F = 10 − 3 v[mph] + 0.05 v² lbf is negative between about 3.5 and 56 mph: within UDDS
+    # F = 10 − 3 v[mph] + 0.05 v² lbf is negative between about 3.5 and 56 mph (least at 30 mph,
+    # 48.28 km/h): within the speeds the car can drive, so no vehicle has it
     (("range", "--road-load-us", "10,-3,0.05", "--method", "epa"),
-     ("road_load", "udds", "expected a road load ≥ 0")),
+     ("road_load", "48.28 km/h", "expected a road load ≥ 0")),
 ])
 def test_cli_bad_road_loads_give_one_error_line(cli, args, fragments):
     cli(*args).assert_input_error(*fragments)

@@ -192,3 +192,25 @@ def test_an_unknown_key_of_a_part_lists_that_parts_keys():
     assert message.startswith("Body: drag_coeficient = 0.3: unknown key (known keys: ")
     assert "drag_coefficient" in message and "frontal_area_m2" in message
     assert "mass_kg" not in message
+
+
+def test_a_road_load_that_pushes_the_car_is_refused():
+    """F = 10 − 50·v + 0.36·v² N is negative from 0.2 to 139 m/s: least at v* = 50/0.72 =
+    69.4 m/s, beyond the lecture car's 44.35 m/s top speed, so at the top speed itself:
+    10 − 50·44.35 + 0.36·44.35² = −1499 N. A published fit with a slightly negative b whose
+    minimum stays positive is kept."""
+    lec = tractive.load_vehicle("lecture")
+    with pytest.raises(InputError, match=r"road_load: F = a \+ b·v \+ c·v² = -1499 N .*159\.7 km/h"):
+        lec.with_updates({"road_load.a_n": 10.0, "road_load.b_n_per_mps": -50.0,
+                          "road_load.c_n_per_mps2": 0.36})
+    ok = lec.with_updates({"road_load.a_n": 150.0, "road_load.b_n_per_mps": -2.0,
+                           "road_load.c_n_per_mps2": 0.4})
+    v_star, f_min = ok.road_load.least_force(ok.speed_limit_mps)
+    assert v_star == pytest.approx(2.0 / 0.8) and f_min == pytest.approx(150.0 - 4.0 / 1.6)
+    # the speed limiter bounds the speeds the car can drive: 150 − 20·v + 0.5·v² is negative
+    # between 10 and 30 m/s (36 and 108 km/h) only, so a car limited to 30 km/h never meets it
+    slow = {"road_load.a_n": 150.0, "road_load.b_n_per_mps": -20.0,
+            "road_load.c_n_per_mps2": 0.5, "drivetrain.max_vehicle_speed_kmh": 30.0}
+    assert lec.with_updates(slow).road_load.a_n == 150.0
+    with pytest.raises(InputError, match="road load ≥ 0"):
+        lec.with_updates({**slow, "drivetrain.max_vehicle_speed_kmh": 100.0})

@@ -11,7 +11,8 @@ The most force the wheels can give at a speed v on a grade θ is the least of th
 - the envelope T_max(ω) = min(T_peak, P_peak/ω) up to ω_max
   (:func:`tractive.physics.drivetrain.max_motor_torque`);
 - the battery: the most torque whose bus power T·ω + P_loss(T, ω) + P_aux stays within the
-  discharge limit and the maximum power transfer V_oc²/4R (at the starting SOC);
+  discharge limit and the maximum power transfer V_oc²/4R (at the starting SOC; none at all at
+  the bottom of the SOC window, SOC ≤ SOC_min);
 - the driven tires' grip with the weight transfer that the acceleration under that very force
   produces (:func:`tractive.physics.traction.traction_limited_force`, Gillespie eqs. 2-6, 2-7).
 
@@ -107,6 +108,8 @@ class WheelForceBounds:
         r = bat.resistance_ohm
         self.p_avail = min(bat.max_discharge_power_w, ocv * ocv / (4.0 * r) * (1 - 1e-9)
                            if r > 0 else math.inf)
+        if bat.start_soc <= bat.soc_min:    # the window's bottom: no traction power (P_SOC = 0)
+            self.p_avail = 0.0
         self.aux = vehicle.auxiliary.power_w
         # does the battery ever bind? (bus power along the envelope, on a fine speed grid)
         w = np.linspace(0.0, mot.max_speed_radps, 2001)

@@ -8,8 +8,9 @@ r"""The dynamic equation for any tractive effort, integrated numerically.
 The resistance is :func:`tractive.physics.resistance.resistive_forces` — the same function every
 other layer uses — so rolling resistance, grade, drag with wind, or coastdown coefficients all
 apply. The effort is a motor torque or a tractive force, each a number, a callable ``f(t, v)``, a
-:class:`TorqueTable` (a torque profile interpolated over time) or ``"full"`` (full throttle along
-the motor's envelope, :func:`tractive.physics.drivetrain.max_motor_torque`).
+:class:`TorqueTable` (a torque profile interpolated over time) or ``"full"`` (full throttle: the
+most force the motor's envelope, the battery and the driven tyres give,
+:func:`tractive.physics.limits.drive_force_limits`).
 
 :func:`simulate_effort` integrates with :func:`scipy.integrate.solve_ivp` (DOP853, tight tolerances)
 together with the energies at the wheels, at the motor shaft and lost to the resistance, and stops
@@ -38,6 +39,7 @@ from ..physics.drivetrain import (
     tractive_force_from_motor_torque,
     wheel_speed,
 )
+from ..physics.limits import WheelForceBounds, check_wind_speed
 from ..physics.resistance import ResistiveForces, resistance_params, resistive_forces
 from ..units import MPS_TO_KMH
 from ..vehicle.params import Vehicle, check_vehicle
@@ -278,7 +280,8 @@ def simulate_effort(
         The vehicle.
     motor_torque_nm : float, callable, TorqueTable or "full"
         Motor torque T_M [N·m]: a constant, ``f(t [s], v [m/s]) -> N·m``, a :class:`TorqueTable`,
-        or ``"full"`` (:data:`FULL_THROTTLE`: T_max(ω) along the envelope).
+        or ``"full"`` (:data:`FULL_THROTTLE`: full throttle, the most force the envelope T_max(ω),
+        the battery's power and the driven tyres' grip give at each speed).
     tractive_force_n : float or callable
         Or the tractive force F_TE [N] at the road, a constant or ``f(t, v) -> N`` (exactly one of
         the two). Its motor torque follows from the drivetrain.
@@ -296,8 +299,9 @@ def simulate_effort(
         Stop at this time [s] at the latest.
     envelope : {"check", "clip", "ignore"}, optional
         What to do with a motor torque outside ±T_max(ω): raise :class:`InputError` saying when
-        and at what speed (default), limit it to the envelope (as a motor controller would), or
-        allow it.
+        and at what speed (default; a driving force beyond the driven tyres' grip or what the
+        battery's power drives raises too), limit it to the envelope (as a motor controller
+        would), or allow it.
     n_points : int, optional
         Points of the uniform output grid (the end point is the event).
     rtol, atol : float, optional
@@ -365,10 +369,12 @@ def simulate_effort(
                                 motor.max_speed_radps)
 
     full = isinstance(motor_torque_nm, str) and motor_torque_nm.strip().lower() == FULL_THROTTLE
-    if full:
+    bounds = (WheelForceBounds(vehicle, check_wind_speed(wind))  # the car's: full, the checks
+              if full or envelope == "check" else None)
+    if full:   # the most force the envelope, the battery and the driven tyres give
         def requested(t, v):
-            return float(limit(v))
-        by_torque = True
+            return float(bounds.limits(v, grade_rad).max_n)
+        by_torque = False
     elif motor_torque_nm is not None:
         requested = _effort_function(motor_torque_nm, "motor_torque_nm")
         by_torque = True
@@ -465,9 +471,11 @@ def simulate_effort(
             check_t = np.concatenate([check_t, nodes])
             check_v = np.concatenate([check_v, np.maximum(sol.sol(nodes)[0], 0.0)
                                       if nodes.size else nodes])
-        _check_envelope(check_t, check_v, [torque_and_force(float(a), float(b))[0]
-                                           for a, b in zip(check_t, check_v, strict=True)],
-                        limit)
+        efforts = [torque_and_force(float(a), float(b)) for a, b in zip(check_t, check_v,
+                                                                         strict=True)]
+        _check_envelope(check_t, check_v, [e[0] for e in efforts], limit)
+        _check_car(check_t, check_v, np.array([e[2] for e in efforts]),
+                   bounds.limits(check_v, grade_rad))
     res = resistive_forces(params, v, grade_rad, wind)
     accel = (force - res.total_n) / meq
     accel = np.where((v <= 0.0) & (accel < 0.0), 0.0, accel)
@@ -482,6 +490,20 @@ def simulate_effort(
         target_distance_m=None if distance_m is None else float(distance_m),
         n_evaluations=int(sol.nfev),
     )
+
+
+def _check_car(t: Array, v: Array, force: Array, lim: Any) -> None:
+    """Raise if a driving force at the wheels is beyond the driven tyres' grip or what the
+    battery's power drives (:class:`tractive.physics.limits.WheelForceBounds`) at some point."""
+    for name, bound in (("the driven tyres' grip", lim.traction_n),
+                        ("what the battery's power drives", lim.battery_n)):
+        bad = (force > 0.0) & (force > bound * (1.0 + 1e-9) + 1e-9)
+        if bad.any():
+            order = np.argsort(t)
+            i = order[np.argmax(bad[order])]
+            raise InputError(
+                f"tractive force {force[i]:.4g} N at t = {t[i]:.4g} s, {v[i] * MPS_TO_KMH:.4g} "
+                f"km/h: beyond {name} (at most {float(bound[i]):.4g} N there); lower the effort")
 
 
 def _check_envelope(t: ArrayLike, v: ArrayLike, torque: list[float], limit) -> None:

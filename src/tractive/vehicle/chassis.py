@@ -74,6 +74,19 @@ class RoadLoad:
     b_n_per_mps: num(ge=-1000.0, le=1000.0) = 0.0
     c_n_per_mps2: num(gt=0.0, le=50.0) = 0.36
 
+    def least_force(self, max_speed_mps: float) -> tuple[float, float]:
+        r"""Where on [0, v_max] the road load is least, and its value: (v* [m/s], F(v*) [N]).
+
+        With b < 0 the parabola's minimum is a − b²/(4c) at v* = −b/(2c) (a fit with a strongly
+        negative b can predict a *pushing* road at speeds it never saw):
+
+        .. math:: v^* = \min\bigl(\max(-b/2c,\ 0),\ v_{max}\bigr),\qquad
+                  F(v^*) = a + b v^* + c v^{*2}
+        """
+        a, b, c = self.a_n, self.b_n_per_mps, self.c_n_per_mps2
+        v_star = min(max(-b / (2.0 * c), 0.0), max(float(max_speed_mps), 0.0))
+        return v_star, a + b * v_star + c * v_star * v_star
+
 
 @parameters
 class Drivetrain:

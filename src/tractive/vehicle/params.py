@@ -22,9 +22,7 @@ from pydantic import Field, TypeAdapter, ValidationError
 
 from ..errors import InputError, fmt
 from ..physics.drivetrain import equivalent_mass, reflected_inertia
-from ..units import (
-    KMH_TO_MPS,
-)
+from ..units import KMH_TO_MPS, MPS_TO_KMH
 from .battery import Auxiliary, Battery, Charger, Regen
 from .chassis import Body, Drivetrain, RoadLoad, Tires
 from .climate import BatteryThermal, Environment, Hvac
@@ -117,6 +115,16 @@ class Vehicle:
             raise ValueError(
                 f"curb_mass_kg + performance_payload_kg = {self.curb_mass_kg:g} + "
                 f"{self.performance_payload_kg:g} kg: expected at most 100000 kg together")
+        if self.road_load is not None:    # the road never pushes, at any speed the car reaches
+            v_star, f_min = self.road_load.least_force(self.speed_limit_mps)
+            if f_min < 0.0:
+                rl = self.road_load
+                raise ValueError(
+                    f"road_load: F = a + b·v + c·v² = {f_min:.4g} N at v = {v_star:.4g} m/s "
+                    f"({v_star * MPS_TO_KMH:.4g} km/h), within the speeds the car can drive "
+                    f"(0–{self.speed_limit_mps * MPS_TO_KMH:.4g} km/h; a = {rl.a_n:.4g} N, b = "
+                    f"{rl.b_n_per_mps:.4g} N/(m/s), c = {rl.c_n_per_mps2:.4g} N/(m/s)²); expected "
+                    "a road load ≥ 0 at every one (the road does not push the car)")
         if self.motor.secondary_type != "none" and self.drivetrain.drive != "AWD":
             raise ValueError(
                 f"motor.secondary_type = {self.motor.secondary_type!r} with drivetrain.drive = "
@@ -176,6 +184,14 @@ class Vehicle:
         updates : mapping
             Dotted keys to new values, e.g. ``{"mass_kg": 1700.0, "body.drag_coefficient": 0.30}``.
             ``"road_load.a_n"`` creates a road-load section if the vehicle has none.
+
+        Notes
+        -----
+        The values are set as given, and nothing else: the rules a vehicle file's omitted values
+        are derived by (``tractive.vehicle.derive``) do not run again. In particular a new
+        ``environment.ambient_temperature_c`` changes neither the air density nor
+        ``battery_thermal.enabled``; for other weather use
+        :func:`tractive.physics.climate.with_climate`, which sets all three as a file would.
 
         Raises
         ------

@@ -53,6 +53,50 @@ def max_constant_torque(vehicle: Vehicle, top_speed_mps: float) -> float:
     return float(max_motor_torque(w, m.peak_torque_nm, m.peak_power_w, m.max_speed_radps))
 
 
+def _car_bounds(vehicle: Vehicle, lo_mps: float, top_mps: float,
+                grade_rad: float) -> tuple[NDArray[np.float64], NDArray[np.float64], Any]:
+    """The run's speeds and the least of the battery's and the tyres' bounds on the force at the
+    wheels there [N] (:func:`tractive.physics.limits.drive_force_limits`), with the bounds."""
+    from ...physics.limits import drive_force_limits
+
+    v = np.linspace(lo_mps, top_mps, 201)
+    lim = drive_force_limits(vehicle, v, grade_rad, vehicle.environment.wind_speed_mps)
+    return v, np.minimum(lim.battery_n, lim.traction_n), lim
+
+
+def _force_of(vehicle: Vehicle, torque_nm: float) -> float:
+    dt = vehicle.drivetrain
+    return torque_nm * dt.gear_ratio * dt.gear_efficiency / vehicle.tires.wheel_radius_m
+
+
+def _check_car(vehicle: Vehicle, torque_nm: float, lo_mps: float, top_mps: float,
+               grade_rad: float) -> None:
+    """Raise if a constant driving torque asks more force at the wheels than the tyres' grip
+    or the battery's power give somewhere in [lo_mps, top_mps] (at the starting SOC)."""
+    if torque_nm <= 0.0:
+        return
+    bat = vehicle.battery
+    if bat.start_soc <= bat.soc_min:
+        raise InputError(
+            f"battery: the run starts at SOC {bat.start_soc:.4g}, the bottom of the window "
+            f"(soc_min = {bat.soc_min:.4g}): the battery gives no traction power there; expected "
+            "a battery.initial_soc above soc_min")
+    force = _force_of(vehicle, torque_nm)
+    v, least, lim = _car_bounds(vehicle, lo_mps, top_mps, grade_rad)
+    if np.all(force <= least * (1.0 + 1e-9)):
+        return
+    hold = float(least.min()) / _force_of(vehicle, 1.0)
+    for name, bound in (("the driven tyres' grip", lim.traction_n),
+                        ("what the battery's power drives", lim.battery_n)):
+        over = force > bound * (1.0 + 1e-9)
+        if over.any():
+            i = int(np.argmax(over))
+            raise InputError(
+                f"motor torque {fmt(float(torque_nm))} N·m ({force:.4g} N at the wheels): beyond "
+                f"{name} from {_kmh(float(v[i]))} on ({float(bound[i]):.4g} N there); at most "
+                f"{max(hold, 0.0):.4g} N·m can be held up to {_kmh(top_mps)}")
+
+
 def _kmh(v_mps: float) -> str:
     return f"{v_mps * MPS_TO_KMH:.4g} km/h"
 
@@ -335,7 +379,9 @@ def accelerate(
     motor_torque_nm : float, optional
         T_M [N·m] at the motor shaft. When omitted: the largest constant torque the motor's
         envelope allows all the way to the top speed of the run (:func:`max_constant_torque`),
-        i.e. min(T_peak, P_peak/ω) at max(v_0, v_f).
+        i.e. min(T_peak, P_peak/ω) at max(v_0, v_f), and that the battery's power (at its
+        starting SOC) and the driven tyres' grip allow at every speed of the run
+        (:func:`tractive.physics.limits.drive_force_limits`).
     target_mps : float, optional
         v_f [m/s]; 100 km/h by default. May be below v_0 (the car slows toward it).
     initial_mps : float, optional
@@ -352,7 +398,8 @@ def accelerate(
     InputError
         Bad values; or a physically impossible run, said plainly: a target at or beyond the
         terminal speed (its value in km/h), too little torque to move off (the torque needed), a
-        torque above the motor's envelope somewhere in the run (from which speed), a tailwind
+        torque above the motor's envelope, the tyres' grip or the battery's power somewhere in
+        the run (from which speed), a tailwind
         faster than the car (outside the closed form: use
         :func:`tractive.studies.motion.simulate_effort`).
     """
@@ -366,15 +413,21 @@ def accelerate(
             f"a speed (km/h) other than the initial speed {v0 * MPS_TO_KMH:g} km/h")
     top = max(target, v0)
     default = motor_torque_nm is None
-    if default:
-        torque = max_constant_torque(vehicle, top)
+    limited = False
+    if default:   # the largest the envelope, the battery and the tyres hold all the way
+        _v, least, _lim = _car_bounds(vehicle, min(target, v0), top, grade_rad)
+        torque = min(max_constant_torque(vehicle, top),
+                     max(float(least.min()), 0.0) / _force_of(vehicle, 1.0))
+        limited = torque < max_constant_torque(vehicle, top)
         if torque <= 0:
             _check_envelope(vehicle, 1.0, top)
+            _check_car(vehicle, 1.0, min(target, v0), top, grade_rad)
     else:
         require(isinstance(motor_torque_nm, (int, float)) and math.isfinite(motor_torque_nm),
                 "motor torque (N·m)", motor_torque_nm, "a finite number")
         torque = float(motor_torque_nm)
     _check_envelope(vehicle, torque, top)
+    _check_car(vehicle, torque, min(target, v0), top, grade_rad)
     wind = vehicle.environment.wind_speed_mps
     if min(target, v0) + wind < 0:
         raise InputError(
@@ -383,6 +436,12 @@ def accelerate(
             "ahead); integrate numerically instead (tractive.studies.motion.simulate_effort)"
         )
     motion = ConstantEffort.from_vehicle(vehicle, torque, grade_rad=grade_rad, initial_mps=v0)
+    if limited and not math.isfinite(float(motion.time_to_speed(target))):
+        raise InputError(
+            f"target speed {_kmh(target)}: the largest constant motor torque the battery's power "
+            f"and the driven tyres' grip hold all the way to it is {torque:.4g} N·m, and with it "
+            f"the car tends to {_kmh(motion.terminal_speed_mps)}: at a constant torque it never "
+            "gets there (tractive performance runs it at full throttle)")
     _check_reachable(vehicle, motion, torque, target, grade_rad)
     t_f = float(motion.time_to_speed(target))
     s_f = float(motion.distance_to_speed(target))

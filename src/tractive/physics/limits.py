@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import require
+from ..errors import InputError, require
 from ..units import RPM_TO_RADPS
 from .drivetrain import max_motor_torque
 from .powertrain import (
@@ -53,6 +53,7 @@ __all__ = [
     "DriveForceLimits",
     "WheelForceBounds",
     "battery_limited_torque",
+    "check_start_soc",
     "check_wind_speed",
     "drive_force_limits",
 ]
@@ -252,6 +253,17 @@ def check_wind_speed(wind: float) -> float:
     require(isinstance(wind, (int, float)) and math.isfinite(wind) and abs(wind) <= 100,
             "wind_speed_mps", wind, "a finite wind speed within ±100 m/s")
     return float(wind)
+
+
+def check_start_soc(vehicle: Vehicle) -> None:
+    """Raise :class:`~tractive.errors.InputError` if the battery starts at the bottom of its
+    SOC window (SOC ≤ SOC_min), where it gives no traction power: a run from there is none."""
+    bat = vehicle.battery
+    if bat.start_soc <= bat.soc_min:
+        raise InputError(
+            f"battery: {vehicle.name!r} starts at SOC {bat.start_soc:.4g}, the bottom of its "
+            f"window (soc_min = {bat.soc_min:.4g}): the battery gives no traction power there; "
+            "expected a battery.initial_soc above soc_min")
 
 
 def drive_force_limits(

@@ -37,6 +37,7 @@ from ..physics.limits import (
     BOUNDS,
     DriveForceLimits,
     WheelForceBounds,
+    check_start_soc,
     check_wind_speed,
     drive_force_limits,
 )
@@ -450,12 +451,7 @@ def performance(
     theta = _check_grade(grade_rad)
     wind = check_wind_speed(wind_speed_mps)
     hold = _check_grade(hold_grade_rad)
-    bat = car.battery
-    if bat.start_soc <= bat.soc_min:
-        raise InputError(
-            f"battery: {car.name!r} starts at SOC {bat.start_soc:.4g}, the bottom of its window "
-            f"(soc_min = {bat.soc_min:.4g}): the battery gives no traction power there; expected "
-            "a battery.initial_soc above soc_min")
+    check_start_soc(car)
     v_top, top_by = top_speed(car, theta, wind)
     if v_top <= 0.0:
         raise InputError(

@@ -75,12 +75,9 @@ def _check_car(vehicle: Vehicle, torque_nm: float, lo_mps: float, top_mps: float
     or the battery's power give somewhere in [lo_mps, top_mps] (at the starting SOC)."""
     if torque_nm <= 0.0:
         return
-    bat = vehicle.battery
-    if bat.start_soc <= bat.soc_min:
-        raise InputError(
-            f"battery: the run starts at SOC {bat.start_soc:.4g}, the bottom of the window "
-            f"(soc_min = {bat.soc_min:.4g}): the battery gives no traction power there; expected "
-            "a battery.initial_soc above soc_min")
+    from ...physics.limits import check_start_soc
+
+    check_start_soc(vehicle)
     force = _force_of(vehicle, torque_nm)
     v, least, lim = _car_bounds(vehicle, lo_mps, top_mps, grade_rad)
     if np.all(force <= least * (1.0 + 1e-9)):

@@ -20,7 +20,9 @@ from . import roadload as _roadload  # noqa: F401  (registers tractive roadload)
 from . import size as _size  # noqa: F401  (registers tractive size)
 from . import sweep as _sweep  # noqa: F401  (registers tractive sweep)
 from . import tradeoff as _tradeoff  # noqa: F401  (registers tractive tradeoff)
-from ._app import app
+from ._app import OptionValueError, app, guard_path_options
+
+guard_path_options(app)  # an empty --out, --csv, --plot or FILE is refused, never read as "."
 
 __all__ = ["app", "main"]
 
@@ -51,13 +53,15 @@ def main(argv: list[str] | None = None) -> None:
 
 def _main(argv: list[str] | None) -> None:
     try:
-        app(args=argv, prog_name="tractive", standalone_mode=False)
-    except InputError as exc:
+        # standalone_mode=False: typer returns the status of a ``typer.Exit`` (the server's, from
+        # ``tractive app``) instead of exiting, and Ctrl-C in a command as Exit(130)
+        code = _exit_status(app(args=argv, prog_name="tractive", standalone_mode=False))
+    except (InputError, OptionValueError) as exc:
         _fail(str(exc), 2)
     except BrokenPipeError:
         sys.exit(0)
     except KeyboardInterrupt:
-        _fail("interrupted", 130)
+        _fail("interrupted", INTERRUPTED)
     except Exception as exc:
         kinds = _kinds(exc)
         if "NoArgsIsHelpError" in kinds:
@@ -66,14 +70,29 @@ def _main(argv: list[str] | None) -> None:
             sys.exit(2)
         if "UsageError" in kinds or "BadParameter" in kinds:
             _fail(exc.format_message().replace("\n", " "), 2)  # type: ignore[attr-defined]
-        if "Exit" in kinds:
-            sys.exit(getattr(exc, "exit_code", 0))
         if "Abort" in kinds:
-            _fail("aborted", 130)
-        if os.environ.get("TRACTIVE_DEBUG"):
-            raise
-        _fail(f"internal error: {type(exc).__name__}: {exc} (set TRACTIVE_DEBUG=1 for details)", 1)
-    sys.exit(0)
+            _fail("aborted", INTERRUPTED)
+        if "Exit" not in kinds:
+            if os.environ.get("TRACTIVE_DEBUG"):
+                raise
+            _fail(f"internal error: {type(exc).__name__}: {exc} (set TRACTIVE_DEBUG=1 for "
+                  "details)", 1)
+        code = _exit_status(getattr(exc, "exit_code", 0))
+    if code == INTERRUPTED:
+        _fail("interrupted", INTERRUPTED)
+    sys.exit(code)
+
+
+#: The exit status after Ctrl-C (128 + SIGINT), as a shell gives it.
+INTERRUPTED = 130
+
+
+def _exit_status(returned: object) -> int:
+    """The exit status for what ``app(..., standalone_mode=False)`` returned: the status of a
+    ``typer.Exit`` (an int), or else a command's return value (None: success)."""
+    if isinstance(returned, int) and not isinstance(returned, bool):
+        return returned
+    return 0
 
 
 def _fail(message: str, code: int) -> None:

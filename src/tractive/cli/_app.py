@@ -5,9 +5,13 @@ No physics here: commands parse flags, call the library, and print or write what
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 import sys
+import typing
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import typer
@@ -28,6 +32,73 @@ JSON_HELP = "Print exactly one JSON object on stdout and nothing else."
 AMBIENT_HELP = ("Outside temperature [°C], −50 to 60: the air density by the ideal-gas law (unless "
                 "the vehicle file gives it) and the battery's temperature, soaked at it.")
 HVAC_HELP = "on or off: the cabin's climate control (the vehicle file's [hvac] enabled)."
+
+
+class OptionValueError(Exception):
+    """Bad input found while an option is parsed (an empty path): ``tractive.cli.main`` prints it
+    as one ``error:`` line and exits with status 2, as it does an :class:`InputError`. Not a
+    ValueError: typer checks parsed values with pydantic, which would reword a ValueError."""
+
+
+#: The help's placeholder of a path option, as typer shows a Path without a parser.
+PATH_METAVAR = "<path>"
+
+
+def path_parser(option: str, expected: str = "a file name") -> Callable[[str], Path]:
+    """A typer ``parser=`` for a path option: the text as a Path, but an empty text (or blanks)
+    refused, naming *option*. typer's own Path turns ``""`` into ``.``, the current folder, so
+    ``--out ""`` would write there."""
+
+    def parse(text: str) -> Path:
+        if not str(text).strip():
+            raise OptionValueError(f"{option} {str(text)!r}: expected {expected}")
+        return Path(text)
+
+    return parse
+
+
+#: The parser of an ``--out`` that names a folder (``effort --study``, ``report``).
+OUT_FOLDER = path_parser("--out", "a folder name")
+
+
+def guard_path_options(typer_app: typer.Typer) -> None:
+    """Give every Path option and argument of *typer_app*'s commands (and its groups') that has no
+    parser of its own a :func:`path_parser`, so that an empty path is refused everywhere."""
+    for info in typer_app.registered_commands:
+        if info.callback is None:
+            continue
+        try:
+            hints = typing.get_type_hints(info.callback)
+        except Exception:  # an annotation that cannot be resolved: only the names are compared
+            hints = {}
+        for name, param in inspect.signature(info.callback).parameters.items():
+            default = param.default
+            if not isinstance(default, typer.models.ParameterInfo) or default.parser is not None:
+                continue
+            hint = hints.get(name, param.annotation)
+            if hint in (Path, Path | None, "Path", "Path | None"):
+                decls = [d for d in default.param_decls or () if d.startswith("-")]
+                label = decls[0] if decls else name.upper()
+                default.parser = path_parser(label)
+                if isinstance(default, typer.models.OptionInfo) and default.metavar is None:
+                    default.metavar = PATH_METAVAR
+    for group in typer_app.registered_groups:
+        if group.typer_instance is not None:
+            guard_path_options(group.typer_instance)
+
+
+def named_as_typed(exc: Exception, names: dict[str, str]) -> Exception:
+    """*exc* (an :class:`InputError`) with the library's name of a value at the start of its
+    message (``mass_kg = 0.0: …``) replaced by the option the user typed (``--mass-kg``); any
+    other exception as it is."""
+    from ..errors import InputError
+
+    message = str(exc)
+    if isinstance(exc, InputError):
+        for name, option in names.items():
+            if message.startswith((f"{name} ", f"{name}:")):
+                return InputError(option + message[len(name):])
+    return exc
 
 
 def in_weather(vehicle: Any, car: Any, ambient_c: float | None, hvac: str | None) -> Any:

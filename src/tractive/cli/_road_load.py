@@ -22,7 +22,15 @@ def vehicle_with_road_load(vehicle: str | None, road_load_us: str | None,
         raise InputError("--road-load-us and --road-load: give at most one")
     if road_load_us is None and road_load_si is None:
         return car
-    rl = (parse_coefficients(road_load_us, "--road-load-us", US_UNITS) if road_load_us is not None
-          else parse_coefficients(road_load_si, "--road-load", SI_UNITS))
+    option, text, units = (("--road-load-us", road_load_us, US_UNITS) if road_load_us is not None
+                           else ("--road-load", road_load_si, SI_UNITS))
+    try:
+        rl = parse_coefficients(text, option, units)
+    except InputError as exc:  # a bound of the [road_load] table: name the option, not the class
+        message = str(exc)
+        if not message.startswith("RoadLoad: "):
+            raise
+        raise InputError(f"{option} {text!r}: {message.removeprefix('RoadLoad: ')} (in SI units: "
+                         "a_n in N, b_n_per_mps in N/(m/s), c_n_per_mps2 in N/(m/s)²)") from None
     return car.with_updates({"road_load.a_n": rl.a_n, "road_load.b_n_per_mps": rl.b_n_per_mps,
                              "road_load.c_n_per_mps2": rl.c_n_per_mps2})

@@ -9,7 +9,16 @@ import typer
 
 from ..outputs import figure_writer
 from ..units import MPS_TO_KMH
-from ._app import JSON_HELP, VEHICLE_HELP, app, console, emit_json, note
+from ._app import (
+    JSON_HELP,
+    OUT_FOLDER,
+    PATH_METAVAR,
+    VEHICLE_HELP,
+    app,
+    console,
+    emit_json,
+    note,
+)
 
 STUDIES = ("lecture",)
 
@@ -22,7 +31,7 @@ def effort_command(
     grade_deg: float = typer.Option(0.0, "--grade-deg", help="Road angle [deg], uphill positive."),
     wind_kmh: float = typer.Option(
         None, "--wind-kmh",
-        help="Wind [km/h], headwind positive (default: the vehicle's, 0 unless its file says).",
+        help="Wind [km/h], headwind positive (default: still air, not the vehicle file's wind).",
     ),
     drag_coefficient: float = typer.Option(
         None, "--drag-coefficient", help="C_D, overriding the vehicle's."
@@ -33,7 +42,9 @@ def effort_command(
     study: str = typer.Option(
         None, "--study", help="Run a whole study: 'lecture' writes every figure of the lecture."
     ),
-    out: Path = typer.Option(None, "--out", help="Folder for --study outputs (created if needed)."),
+    out: Path = typer.Option(None, "--out", parser=OUT_FOLDER,
+                             metavar=PATH_METAVAR,
+                             help="Folder for --study outputs (created if needed)."),
 ) -> None:
     """Tractive force and power of each resistive term against speed, 0 to the maximum."""
     from ..errors import InputError
@@ -78,7 +89,7 @@ def effort_command(
     if out is not None:
         raise InputError("--out: only used with --study; use --csv or --plot for one curve set")
 
-    wind = None if wind_kmh is None else wind_kmh * KMH_TO_MPS
+    wind = 0.0 if wind_kmh is None else wind_kmh * KMH_TO_MPS  # still air, as `performance`
     result = tractive_effort(car, grid_kmh * KMH_TO_MPS, grade_angle_from_degrees(grade), wind,
                              label=car.name)
     outputs = []

@@ -6,7 +6,16 @@ from pathlib import Path
 
 import typer
 
-from ._app import JSON_HELP, VEHICLE_HELP, app, emit_json, note, note_derived
+from ._app import (
+    JSON_HELP,
+    OUT_FOLDER,
+    PATH_METAVAR,
+    VEHICLE_HELP,
+    app,
+    emit_json,
+    note,
+    note_derived,
+)
 
 
 @app.command("report")
@@ -16,7 +25,8 @@ def report_command(
         help=VEHICLE_HELP + " Repeat it to compare vehicles side by side (a column per vehicle "
         "and the differences from the first, the curves overlaid).",
     ),
-    out: Path = typer.Option(..., "--out", help="Folder for report.html and figures/."),
+    out: Path = typer.Option(..., "--out", parser=OUT_FOLDER,
+                             metavar=PATH_METAVAR, help="Folder for report.html and figures/."),
     json_out: bool = typer.Option(False, "--json", help=JSON_HELP),
 ) -> None:
     """Write DIR/report.html: the vehicle, the lecture's studies, drive cycles and more; with

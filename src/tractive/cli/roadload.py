@@ -9,7 +9,7 @@ import typer
 
 from ..outputs import figure_writer
 from ..units import LECTURE_AIR_DENSITY_KG_PER_M3, LECTURE_GRAVITY_MPS2
-from ._app import JSON_HELP, VEHICLE_HELP, app, console, emit_json, note
+from ._app import JSON_HELP, VEHICLE_HELP, app, console, emit_json, named_as_typed, note
 from ._road_load import ROAD_LOAD_SI_HELP, ROAD_LOAD_US_HELP, vehicle_with_road_load
 
 roadload_app = typer.Typer(
@@ -25,6 +25,11 @@ app.add_typer(roadload_app, name="roadload")
 
 UNITS_HELP = ("Units of the three values, comma-separated (force: N, kN, lbf, kgf; speed: m/s, "
               "km/h, mph; e.g. 'lbf,lbf/mph,lbf/mph^2' or 'N,N/(km/h),N/(km/h)^2').")
+
+
+#: estimate_resistance's arguments and the options of `roadload estimate` that give them.
+ESTIMATE_OPTIONS = {"mass_kg": "--mass-kg", "frontal_area_m2": "--frontal-area-m2",
+                    "air_density_kg_per_m3": "--air-density", "gravity_mps2": "--gravity"}
 
 
 def _three(text: str, option: str, units: str):
@@ -114,8 +119,12 @@ def estimate_command(
         raise InputError(f"coefficients {values!r}: expected three numbers") from None
     si = tuple(float(coefficient_to_si(v, u, i)) for i, (v, u) in
                enumerate(zip(raw, names, strict=True)))
-    est = estimate_resistance(si, mass_kg, gravity_mps2=gravity, air_density_kg_per_m3=air_density,
-                              frontal_area_m2=frontal_area_m2, clamp=clamp)
+    try:
+        est = estimate_resistance(si, mass_kg, gravity_mps2=gravity,
+                                  air_density_kg_per_m3=air_density,
+                                  frontal_area_m2=frontal_area_m2, clamp=clamp)
+    except InputError as exc:  # name the options, not the function's arguments
+        raise named_as_typed(exc, ESTIMATE_OPTIONS) from None
     if json_out:
         emit_json(est.summary)
         return

@@ -77,6 +77,10 @@ def sweep_command(
                          "map's axes)")
     if max_memory_mb is not None and not (math.isfinite(max_memory_mb) and max_memory_mb > 0):
         raise InputError(f"--max-memory-mb = {max_memory_mb:g}: expected a positive number")
+    if scheduler is not None:
+        from ..studies.sweep.distributed import check_scheduler_address
+
+        scheduler = check_scheduler_address(scheduler)
     budget = None if max_memory_mb is None else int(max_memory_mb * 1e6)
     # whether the file gives the air density: decided on the file, before --ambient-c makes it a
     # vehicle object (a varied outside air then moves the density unless the file gave it)

@@ -76,6 +76,12 @@ def tradeoff_command(
         if objective:
             raise InputError(f"--objective: only for the pareto study, not {kind}")
     values = {k: parse_values(v, flags[k]) for k, v in given.items() if v is not None}
+    for knob, knob_values in values.items():
+        _check_knob(knob, knob_values)
+    if scheduler is not None:
+        from ..studies.sweep.distributed import check_scheduler_address
+
+        scheduler = check_scheduler_address(scheduler)
     base = load_vehicle(vehicle)
     if kind == "battery":
         result = battery_study(base, values.get("energy") or default_values(base, "energy"),
@@ -113,6 +119,36 @@ def tradeoff_command(
         _print(result)
     for path in written:
         note(f"wrote {path}")
+
+
+#: Each knob: its option, the vehicle field it sets (section class, field), the factor from the
+#: option's unit to the field's, and the option's unit.
+KNOB_FIELDS = {
+    "power": ("--power-kw", "Motor", "peak_power_w", 1000.0, " kW"),
+    "energy": ("--energy-kwh", "Battery", "usable_energy_kwh", 1.0, " kWh"),
+    "gear": ("--gear", "Drivetrain", "gear_ratio", 1.0, ""),
+}
+
+
+def _check_knob(knob: str, values: list[float]) -> None:
+    """Each value of *knob* within the bounds of the vehicle field it sets, in the option's unit
+    (``--power-kw 0.001``, not ``motor.peak_power_w = 1``)."""
+    from .. import vehicle
+    from ..errors import InputError, fmt
+
+    option, cls_name, name, factor, unit = KNOB_FIELDS[knob]
+    cls = getattr(vehicle, cls_name)
+    checks = {"ge": (float.__ge__, "≥"), "gt": (float.__gt__, ">"), "le": (float.__le__, "≤"),
+              "lt": (float.__lt__, "<")}
+    for bound in cls.__pydantic_fields__[name].metadata:
+        for attr, (ok, sign) in checks.items():
+            limit = getattr(bound, attr, None)
+            if limit is None:
+                continue
+            bad = [v for v in values if not ok(float(v) * factor, float(limit))]
+            if bad:
+                raise InputError(f"{option} = {fmt(float(bad[0]))}: expected values {sign} "
+                                 f"{limit / factor:g}{unit}")
 
 
 def _print(result) -> None:

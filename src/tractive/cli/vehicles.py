@@ -56,7 +56,7 @@ def vehicles_command(
 def _show(source: str, json_out: bool) -> None:
     from ..vehicle.files import resolve_vehicle
 
-    resolved = resolve_vehicle(source)
+    resolved = resolve_vehicle(source, option="--show")
     params = resolved.parameters()
     if json_out:
         emit_json({"name": resolved.vehicle.name, "parameters": params})

@@ -25,7 +25,10 @@ def app_command(
         raise InputError(f"--host {host!r}: expected an address such as 127.0.0.1 or 0.0.0.0")
     command = streamlit_command(host, port)
     note(f"tractive app at http://{host}:{port} (Ctrl-C stops it)")
-    raise typer.Exit(serve(command))
+    code = serve(command)
+    if code != 0:  # e.g. the port is taken: Streamlit has said why, above
+        note(f"error: the app's server (Streamlit) stopped with exit status {code}")
+    raise typer.Exit(code)
 
 
 def serve(command: list[str]) -> int:
@@ -38,7 +41,8 @@ def serve(command: list[str]) -> int:
     Returns
     -------
     int
-        The server's exit status (0 when it was stopped by a signal).
+        The server's exit status (0 when it was stopped by a signal; 128 + N when the server
+        died of signal N, as a shell gives it).
     """
     import signal
     import subprocess
@@ -74,4 +78,6 @@ def serve(command: list[str]) -> int:
         if proc.poll() is None:  # an unexpected error here: never leave the server running
             proc.kill()
             proc.wait()
-    return 0 if stopping else code
+    if stopping:
+        return 0
+    return code if code >= 0 else 128 - code  # Popen gives -N for "killed by signal N"

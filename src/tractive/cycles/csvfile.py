@@ -14,9 +14,25 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .cycle import MAX_ABS_GRADE, MAX_SPEED_MPS, SPEED_COLUMNS, DriveCycle, first_index
+from ..outputs.files import read_input_file
+from .cycle import (
+    MAX_ABS_GRADE,
+    MAX_CYCLE_SAMPLES,
+    MAX_SPEED_MPS,
+    SPEED_COLUMNS,
+    DriveCycle,
+    first_index,
+)
 
-__all__ = ["read_cycle_csv"]
+__all__ = ["MAX_CYCLE_DURATION_S", "MAX_CYCLE_FILE_BYTES", "read_cycle_csv"]
+
+#: Largest cycle file read [bytes]: a month at 1 Hz is some 40 MB of CSV.
+MAX_CYCLE_FILE_BYTES = 64 * 2**20
+#: Longest cycle a file may give [s]: the drive-quality metrics (SAE J2951) follow the trace at
+#: 10 Hz, and :data:`MAX_CYCLE_SAMPLES` of those last 10^6 s (11.6 days). A time column in ms,
+#: or a typing slip such as 1e9, is refused by it rather than exhausting memory.
+MAX_CYCLE_DURATION_S = MAX_CYCLE_SAMPLES * 0.1
+
 
 def _parse_number(cell: str, where: str, column: str) -> float:
     text = cell.strip()
@@ -56,22 +72,17 @@ def read_cycle_csv(
     Raises
     ------
     InputError
-        One line naming the file, the line/column and what was expected: file missing or not
-        text, empty, missing or duplicate columns, a non-numeric, empty or non-finite cell, a
-        negative speed or one above 500 km/h, a cycle that never moves, times not strictly
-        increasing, fewer than 2 data rows, an elevation change larger than the distance driven.
+        One line naming the file, the line/column and what was expected: file missing, not a
+        regular file, larger than :data:`MAX_CYCLE_FILE_BYTES` or not text, empty, missing or
+        duplicate columns, a non-numeric, empty or non-finite cell, a negative speed or one above
+        500 km/h, a cycle that never moves, times not strictly increasing, fewer than 2 data rows
+        or more than ``MAX_CYCLE_SAMPLES``, a cycle longer than :data:`MAX_CYCLE_DURATION_S`, an
+        elevation change larger than the distance driven.
     """
     path = Path(source)
     label = str(path) if str(path).isprintable() else repr(str(path))
     if text is None:
-        try:
-            raw = path.read_bytes()
-        except FileNotFoundError:
-            raise InputError(f"{label}: file not found") from None
-        except IsADirectoryError:
-            raise InputError(f"{label}: is a folder, expected a CSV file") from None
-        except OSError as exc:
-            raise InputError(f"{label}: cannot read ({exc.strerror})") from None
+        raw = read_input_file(path, label, "CSV file", MAX_CYCLE_FILE_BYTES)
         if b"\x00" in raw:
             raise InputError(f"{label}: binary file, expected CSV text")
         try:
@@ -116,6 +127,9 @@ def read_cycle_csv(
             f"{label}: {len(rows)} data row(s), expected at least 2 "
             "(a cycle needs a start and an end)"
         )
+    if len(rows) > MAX_CYCLE_SAMPLES:
+        raise InputError(f"{label}: {len(rows):,} data rows, expected at most "
+                         f"{MAX_CYCLE_SAMPLES:,}")
     values = {c: np.empty(len(rows)) for c in wanted}
     for r, (line_no, line_text) in enumerate(rows):
         cells = next(csv.reader([line_text]))
@@ -135,6 +149,13 @@ def read_cycle_csv(
         raise InputError(
             f"{label}: line {rows[r][0]}, column time_s: {t[r]:g} is not after the previous "
             f"time {t[r - 1]:g} (times must strictly increase)"
+        )
+    if t[-1] - t[0] > MAX_CYCLE_DURATION_S:
+        raise InputError(
+            f"{label}: column time_s: the cycle lasts {t[-1] - t[0]:g} s (line {rows[0][0]} at "
+            f"{t[0]:g} s to line {rows[-1][0]} at {t[-1]:g} s), expected at most "
+            f"{MAX_CYCLE_DURATION_S:,.0f} s ({MAX_CYCLE_DURATION_S / 86400:.3g} days; is the time "
+            "in another unit?)"
         )
     speed_raw = values[speed_col]
     if (speed_raw < 0).any():

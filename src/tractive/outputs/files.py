@@ -1,8 +1,10 @@
-"""Writing outputs all or nothing, and checking output paths before any work.
+"""Writing outputs all or nothing, and checking output paths before any work; reading an input
+file within a size limit.
 
 No physics here. Everything written goes to a temporary file in the target folder first and is
 moved into place only when complete, so a failure never leaves a partial file; a path is checked
-(a known suffix, a folder that can be written) before the work that fills it starts.
+(a known suffix, a folder that can be written) before the work that fills it starts. An input file
+is read only if it is a regular file of a bounded size (:func:`read_input_file`).
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import os
+import stat
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -23,6 +26,7 @@ __all__ = [
     "check_output_folder",
     "check_output_path",
     "created_folder",
+    "read_input_file",
     "show_path",
     "write_all",
     "write_atomic",
@@ -36,6 +40,68 @@ FORMAT_LIBRARIES = {".parquet": ("pyarrow", "pip install pyarrow")}
 def show_path(path: str | os.PathLike[str]) -> str:
     """A path quoted for a one-line message (a newline or a control character shown escaped)."""
     return repr(os.fspath(path))
+
+
+def read_input_file(path: str | os.PathLike[str], label: str, kind: str, max_bytes: int) -> bytes:
+    """The content of the input file *path*, which must be a regular file of at most *max_bytes*.
+
+    A device, a pipe or a socket is refused before it is opened (``/dev/zero`` never ends, a
+    pipe would wait for a writer), and so is a file larger than *max_bytes*, before it is read.
+
+    Parameters
+    ----------
+    path : path
+        The file.
+    label : str
+        How the messages name it (the path as the user gave it).
+    kind : str
+        What was expected, for the messages (``"CSV file"``).
+    max_bytes : int
+        The largest accepted size [bytes].
+
+    Raises
+    ------
+    InputError
+        One line naming *label*: the file is missing, a folder, not a regular file, too large or
+        unreadable.
+    """
+    info = _input_stat(path, label)
+    if stat.S_ISDIR(info.st_mode):
+        raise InputError(f"{label}: is a folder, expected a {kind}")
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError(f"{label}: not a regular file (a device, pipe or socket), expected a "
+                         f"{kind}")
+    if info.st_size > max_bytes:
+        raise InputError(f"{label}: {info.st_size:,} bytes, expected a {kind} of at most "
+                         f"{_size(max_bytes)}")
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as exc:  # gone or changed since the check, or unreadable
+        raise InputError(f"{label}: cannot read ({exc.strerror or type(exc).__name__})") from None
+    if len(data) > max_bytes:  # it grew after the check
+        raise InputError(f"{label}: grew beyond {_size(max_bytes)} while it was read, expected a "
+                         f"{kind} of at most {_size(max_bytes)}")
+    return data
+
+
+def _input_stat(path: str | os.PathLike[str], label: str) -> os.stat_result:
+    try:
+        return os.stat(path)
+    except FileNotFoundError:
+        raise InputError(f"{label}: file not found") from None
+    except OSError as exc:
+        raise InputError(f"{label}: cannot read ({exc.strerror or type(exc).__name__})") from None
+    except ValueError as exc:  # a NUL in the name (only from Python: argv cannot hold one)
+        raise InputError(f"{label}: not a valid file name ({exc})") from None
+
+
+def _size(n_bytes: int) -> str:
+    """A size in binary units for a message: ``64 MiB``."""
+    for unit, factor in (("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if n_bytes >= factor:
+            return f"{n_bytes / factor:g} {unit}"
+    return f"{n_bytes} bytes"
 
 
 def _probe_writable(folder: Path, option: str, shown: str) -> None:

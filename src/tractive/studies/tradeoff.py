@@ -126,8 +126,19 @@ def _sweep_designs(base: Vehicle, cars: Sequence[Vehicle], cycle: str,
     want["design"] = np.arange(len(cars))
     rows = want.merge(table, on=list(cols), how="left", validate="many_to_one")
     rows = rows.sort_values("design").reset_index(drop=True)
-    if rows["consumption_battery_wh_per_km"].isna().any():  # pragma: no cover - exact floats
+    if rows["distance_m"].isna().any():  # pragma: no cover - exact floats
         raise InputError("a design was not found in its sweep")
+    # a design that covers (almost) none of the cycle has no consumption or range: refused,
+    # naming it (its consumption would be NaN, and its range none)
+    from ..cycles import load_cycle
+    from .range import check_drives, drives
+
+    cyc = load_cycle(cycle)
+    longest = float(cyc.dt_s.max()) if len(cyc) > 1 else None
+    for i, row in enumerate(rows.to_dict(orient="records")):
+        if not drives(row, longest):
+            design = ", ".join(f"{k} = {fmt(float(v[i]))}" for k, v in cols.items())
+            check_drives(row, base.name, cyc, context=f"(design {i + 1} of {len(cars)}: {design})")
     return rows
 
 
@@ -490,7 +501,8 @@ def parse_values(text: str, option: str) -> list[float]:
     try:
         _, values = parse_vary(f"mass_kg={text}")
     except InputError as exc:
-        raise InputError(str(exc).replace("--vary mass_kg", option)) from None
+        message = str(exc).replace("--vary mass_kg=", f"{option} ", 1)
+        raise InputError(message.replace("--vary mass_kg", option, 1)) from None
     return [float(v) for v in values]
 
 

@@ -16,6 +16,7 @@ from typing import Any
 
 from ..errors import InputError, fmt
 from ..outputs import write_atomic
+from ..outputs.files import read_input_file
 from .derive import ResolvedVehicle, resolve
 from .params import Vehicle
 
@@ -29,6 +30,8 @@ __all__ = [
 ]
 
 PRESET_PACKAGE = "tractive.vehicle.presets"
+#: Largest vehicle file read [bytes] (a preset is about 2 KiB; a large efficiency map some 100 KiB).
+MAX_VEHICLE_FILE_BYTES = 4 * 2**20
 
 
 def preset_names() -> list[str]:
@@ -42,18 +45,17 @@ def preset_names() -> list[str]:
 
 
 def read_toml(path: Path) -> dict[str, Any]:
-    """Parse a TOML file, turning every failure into one :class:`InputError` line."""
+    """Parse a TOML file, turning every failure into one :class:`InputError` line.
+
+    The file must be a regular file of at most :data:`MAX_VEHICLE_FILE_BYTES`, in UTF-8 (a byte
+    order mark, as some Windows editors write, is skipped).
+    """
     name = _name(path)
+    raw = read_input_file(path, name, "TOML file", MAX_VEHICLE_FILE_BYTES)
     try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{name}: file not found") from None
-    except IsADirectoryError:
-        raise InputError(f"{name}: is a folder, expected a TOML file") from None
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise InputError(f"{name}: not UTF-8 text, expected a TOML file") from None
-    except OSError as exc:
-        raise InputError(f"{name}: cannot read ({exc.strerror or type(exc).__name__})") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -98,24 +100,26 @@ def load_vehicle(source: str | os.PathLike[str] | Vehicle | None = None) -> Vehi
     return resolve_vehicle(source).vehicle
 
 
-def resolve_vehicle(source: str | os.PathLike[str] | Vehicle | None = None) -> ResolvedVehicle:
+def resolve_vehicle(source: str | os.PathLike[str] | Vehicle | None = None, *,
+                    option: str = "--vehicle") -> ResolvedVehicle:
     """Load a vehicle as :func:`load_vehicle` does, with the source of every parameter: given
     in the file, derived from it (:mod:`tractive.vehicle.derive`), or the default.
 
-    A :class:`Vehicle` passed in is returned with every parameter counted as given.
+    A :class:`Vehicle` passed in is returned with every parameter counted as given. *option* is
+    the flag that gave *source*, named when it is neither a file nor a preset.
     """
     if isinstance(source, Vehicle):
         return resolve(source.to_dict(), source="")
     if source is None:
         source = "lecture"
     if not isinstance(source, (str, os.PathLike)):
-        raise InputError(f"--vehicle {fmt(source)}: expected a vehicle file, a preset name or a "
+        raise InputError(f"{option} {fmt(source)}: expected a vehicle file, a preset name or a "
                          "tractive.Vehicle")
     text = os.fspath(source)
     if not isinstance(text, str):
         text = os.fsdecode(text)
     if not text.strip():
-        raise InputError(f"--vehicle {text!r}: empty; expected a vehicle file or a preset name "
+        raise InputError(f"{option} {text!r}: empty; expected a vehicle file or a preset name "
                          f"({', '.join(preset_names())})")
     path = Path(text)
     looks_like_path = path.suffix.lower() == ".toml" or os.sep in text or path.exists()
@@ -126,7 +130,7 @@ def resolve_vehicle(source: str | os.PathLike[str] | Vehicle | None = None) -> R
             data = tomllib.loads(resource.read_text(encoding="utf-8"))
             return resolve(data, source=f"preset {key}")
         raise InputError(
-            f"--vehicle {text!r}: no such file or preset; presets: {', '.join(preset_names())}"
+            f"{option} {text!r}: no such file or preset; presets: {', '.join(preset_names())}"
         )
     return resolve(read_toml(path), source=_name(path))
 

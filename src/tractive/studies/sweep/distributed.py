@@ -12,6 +12,7 @@ bounded memory; :func:`run_chunks` gathers them all.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -22,13 +23,35 @@ from ...errors import InputError
 from ...vehicle.params import Vehicle
 from .grid import evaluate_chunk
 
-__all__ = ["iter_chunks", "run_chunks"]
+__all__ = ["check_scheduler_address", "iter_chunks", "run_chunks"]
 
 #: Chunks in flight per worker thread of the cluster (at least 4 in all).
 _IN_FLIGHT_PER_THREAD = 2
 
+#: A scheduler address as Dask reads it: [SCHEME://]HOST:PORT, the host a name, an IPv4 address
+#: or an IPv6 one in brackets (``inproc://`` addresses, of a cluster in this process, pass as is).
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?P<host>\[[0-9A-Fa-f:.%\w]+\]|[\w.-]+)"
+                      r":(?P<port>\d{1,5})")
+
+
+def check_scheduler_address(address: object) -> str:
+    """*address* if it has the form of a Dask scheduler's address, ``[SCHEME://]HOST:PORT`` (scheme
+    tcp, tls, ws, wss or ucx; port 1 to 65535), else an :class:`InputError` naming
+    ``--scheduler``. Checked before any work; whether a scheduler answers there is known only
+    when the sweep connects to it."""
+    text = address if isinstance(address, str) else ""
+    if text.startswith("inproc://") and len(text) > len("inproc://"):
+        return text
+    match = _ADDRESS.fullmatch(text.strip())
+    if match is None or not 1 <= int(match["port"]) <= 65535:
+        raise InputError(f"--scheduler {address!r}: expected the address of a Dask scheduler, "
+                         "[tcp://]HOST:PORT with a port from 1 to 65535, e.g. "
+                         "tcp://127.0.0.1:8786")
+    return text.strip()
+
 
 def _client(address: str):
+    address = check_scheduler_address(address)
     try:
         from dask.distributed import Client
     except ImportError:

@@ -55,7 +55,8 @@ def parse_vary(text: str) -> tuple[str, np.ndarray]:
     ------
     InputError
         An unknown key (the valid ones are listed), a malformed or empty range or list, an inverted
-        range (START > STOP), or a range of several values with START = STOP.
+        range (START > STOP), a range of several values with START = STOP, or of one value with
+        START < STOP (it would never reach STOP).
     """
     key, sep, spec = str(text).partition("=")
     key = key.strip()
@@ -83,6 +84,10 @@ def parse_vary(text: str) -> tuple[str, np.ndarray]:
         if count > 1 and start == stop:
             raise InputError(f"--vary {key}={spec}: START = STOP = {fmt(start)} with COUNT = "
                              f"{count}: the range is empty; expected START < STOP (or COUNT 1)")
+        if count == 1 and start != stop:
+            raise InputError(f"--vary {key}={spec}: COUNT = 1 would give only START = "
+                             f"{fmt(start)}, not STOP = {fmt(stop)}; expected a COUNT from 2 "
+                             "(or START = STOP, or a list V1,V2,...)")
         return key, np.linspace(start, stop, count)
     items = [p for p in spec.split(",")]
     if any(not p.strip() for p in items):

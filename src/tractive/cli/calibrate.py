@@ -29,14 +29,25 @@ def calibrate_command(
     """Fit a few physical parameters of a vehicle so that it reproduces measured grid energy per
     km on named cycles, and write the fitted vehicle file (it loads anywhere a vehicle file
     does)."""
+    from ..errors import InputError
     from ..outputs import check_output_path
     from ..studies.calibrate import calibrate, parse_measurement
+    from ..studies.range import CannotDriveError
     from ..vehicle.files import load_vehicle, write_vehicle_file
 
     target = check_output_path(out, (".toml",), "--out")
     pairs = [parse_measurement(m) for m in measured]
     car = load_vehicle(vehicle)
-    result = calibrate(car, pairs, fit or None)
+    try:
+        result = calibrate(car, pairs, fit or None)
+    except CannotDriveError as exc:  # name the measurement whose cycle the car cannot drive
+        from ..cycles import load_cycle
+
+        given = [m for m, (name, _) in zip(measured, pairs, strict=True)
+                 if load_cycle(name).name == exc.cycle]
+        if given:
+            raise InputError(f"--measured {given[0]}: {exc}") from None
+        raise
     header = [f"Fitted by tractive calibrate from {vehicle} to "
               + ", ".join(f"{c} = {m:g} Wh/km" for c, m in result.measured_wh_per_km.items())
               + " (grid energy).",

@@ -138,6 +138,8 @@ def _trace_row(s) -> str:
 def _print_summary(result, s) -> None:
     from rich.table import Table
 
+    from ..studies.range import drive_shortfall
+
     table = Table(title=f"{result.vehicle.name} on {s['cycle']}", show_header=False, box=None)
     table.add_column("quantity")
     table.add_column("value", justify="right")
@@ -159,8 +161,8 @@ def _print_summary(result, s) -> None:
         ("regenerated into the battery", f"{_kwh(s['regen_recovered_j'])} kWh"),
         ("battery energy (net)", f"{_kwh(s['energy_battery_j'])} kWh"),
         ("grid energy (charger losses incl.)", f"{_kwh(s['energy_grid_j'])} kWh"),
-        ("consumption, battery", f"{s['consumption_battery_wh_per_km']:.1f} Wh/km"),
-        ("consumption, grid", f"{s['consumption_grid_wh_per_km']:.1f} Wh/km"),
+        ("consumption, battery", _per_km(s, "consumption_battery_wh_per_km")),
+        ("consumption, grid", _per_km(s, "consumption_grid_wh_per_km")),
         ("SOC", f"{100 * s['soc_start']:.1f} % → {100 * s['soc_end']:.1f} %"),
     ]
     if s["model"] == "forward":
@@ -170,4 +172,19 @@ def _print_summary(result, s) -> None:
                      f"{s['j2951_iwr_percent']:+.2f} % / {s['j2951_rmsse_kmh']:.2f} km/h"))
     for row in rows:
         table.add_row(*row)
-    console().print(table)
+    con = console()
+    con.print(table)
+    shortfall = drive_shortfall(s, float(result.cycle.dt_s.max()) if len(result.cycle) > 1
+                                else None)
+    if shortfall:  # one plain line, however narrow the terminal
+        con.print(shortfall[0].upper() + shortfall[1:] + ".", soft_wrap=True)
+
+
+def _per_km(s, key: str) -> str:
+    """A consumption [Wh/km], or why there is none (the car drove no distance)."""
+    import math
+
+    value = s[key]
+    if math.isfinite(value):
+        return f"{value:.1f} Wh/km"
+    return f"none: the car drove {s['distance_m']:.0f} m"

@@ -50,7 +50,7 @@ def range_command(
     of --ambient-c and --hvac, or against the outside temperature (--method ambient)."""
     from ..errors import InputError
     from ..outputs import check_output_path, write_all
-    from ..studies.range import range_summary, vehicle_range
+    from ..studies.range import CannotDriveError, range_summary, vehicle_range
 
     key = method.strip().lower()
     if key not in METHODS:
@@ -73,7 +73,14 @@ def range_command(
         from ..vehicle.files import resolve_vehicle
 
         keep = resolve_vehicle(vehicle).sources.get("environment.air_density_kg_per_m3") == "file"
-    results = vehicle_range(car, methods, cycle, keep_density=keep)
+    try:
+        results = vehicle_range(car, methods, cycle, keep_density=keep)
+    except CannotDriveError as exc:  # name the flag that gave the cycle the car cannot drive
+        from ..cycles import load_cycle
+
+        if {"repeat", "ambient"} & set(methods) and exc.cycle == load_cycle(cycle).name:
+            raise InputError(f"--cycle {cycle}: {exc}") from None
+        raise
 
     summary = range_summary(car, results)
     outputs = []
@@ -133,9 +140,11 @@ def _print(s: dict) -> None:
                      f"{s['consumption_wltp_battery_wh_per_km']:.1f} battery → "
                      f"{s['range_wltp_km']:.0f} km"))
     if "range_repeat_km" in s:
+        diff = s["range_repeat_difference_percent"]
+        against = f"; {diff:+.2f} % against the division" if diff == diff else ""
         rows.append((f"{s['repeat_cycle']} repeated to soc_min",
-                     f"{s['range_repeat_km']:.0f} km ({s['repeat_cycles_driven']:.1f} cycles; "
-                     f"{s['range_repeat_difference_percent']:+.2f} % against the division)"))
+                     f"{s['range_repeat_km']:.0f} km ({s['repeat_cycles_driven']:.1f} cycles"
+                     f"{against})"))
     if "range_ambient_hvac_on_km" in s:
         rows.append((f"{s['ambient_cycle']} repeated, from a soak", "HVAC off / on"))
         for t, off, on in zip(s["ambient_temperatures_c"], s["range_ambient_hvac_off_km"],

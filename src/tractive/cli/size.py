@@ -38,7 +38,9 @@ def size_command(
     """Size the motor (peak power and torque), the gear ratio and the battery (usable energy,
     its mass included) of a base vehicle so that it meets every target, and write the sized
     vehicle file; `tractive performance` and `tractive range` on it confirm each target."""
+    from ..errors import InputError
     from ..outputs import check_output_path, write_all
+    from ..studies.range import CannotDriveError
     from ..studies.sizing import (
         SizingTargets,
         header_lines,
@@ -55,7 +57,10 @@ def size_command(
         start_grade_percent=start_grade_percent,
         grades_at_speed=tuple(parse_grade_at_speed(t) for t in grade_at_speed or ()),
         range_km=range_km, range_cycle=range_cycle)
-    result = size_powertrain(vehicle, targets, pack_specific_energy_wh_per_kg=pack_wh_per_kg)
+    try:
+        result = size_powertrain(vehicle, targets, pack_specific_energy_wh_per_kg=pack_wh_per_kg)
+    except CannotDriveError as exc:  # only the range target drives a cycle
+        raise InputError(f"--range-cycle {range_cycle}: {exc}") from None
     text = vehicle_toml(result.vehicle, header_lines(result))
     outputs = [(out, lambda p: p.write_text(text, encoding="utf-8"))]
     if plot is not None:

@@ -39,6 +39,7 @@ from ..cycles import load_cycle
 from ..errors import InputError
 from ..outputs.result import Result
 from ..vehicle.params import Vehicle, parameter_names
+from .range import check_drives
 
 __all__ = ["DEFAULT_FIT", "FIT_BOUNDS", "CalibrationResult", "calibrate", "parse_measurement"]
 
@@ -207,9 +208,10 @@ def calibrate(
     Raises
     ------
     InputError
-        An unknown or duplicated key or cycle, more keys than measurements, or a fit that cannot
-        reproduce the measurements within 0.5 % inside the bounds (the message names the
-        parameter at its bound).
+        An unknown or duplicated key or cycle, more keys than measurements, a cycle the car
+        cannot drive (:class:`~tractive.studies.range.CannotDriveError`: it covers less than 1 %
+        of it, so it has no consumption there), or a fit that cannot reproduce the measurements
+        within 0.5 % inside the bounds (the message names the parameter at its bound).
     """
     from scipy.optimize import least_squares
 
@@ -249,8 +251,15 @@ def calibrate(
 
         def consumption(x: np.ndarray) -> np.ndarray:
             car = car_at(x)
-            return np.array([simulate(car, c, model="backward").summary[
-                "consumption_grid_wh_per_km"] for c, _ in cycles.values()])
+            out = []
+            for c, _ in cycles.values():
+                run = simulate(car, c, model="backward").summary
+                # a car that cannot drive a measured cycle has no consumption to fit to it
+                check_drives(run, vehicle.name, c, context="" if np.array_equal(x, x0) else
+                             "with " + ", ".join(f"{k} = {v:.6g}"
+                                                 for k, v in zip(keys, x, strict=True)))
+                out.append(run["consumption_grid_wh_per_km"])
+            return np.array(out)
 
         def residual(x: np.ndarray) -> np.ndarray:
             return consumption(x) / measured - 1.0

@@ -36,6 +36,10 @@ Three methods, each an orchestration of :func:`tractive.simulate` returning a re
   SOC window is spent, with the OCV curve and the internal resistance evaluated at the SOC of each
   step (lower voltage, higher current and higher I²R losses towards the end), and the SOC trace.
 
+A car that cannot drive the cycle at all (it covers less than 1 % of it: a grade beyond its
+tyres' grip, a motor too weak to move it) has no consumption and no range: every method refuses
+it with :class:`CannotDriveError` (:mod:`.drivable`).
+
 Ranges use the battery's (chemical, DC) consumption, as EPA's multi-cycle test does (SAE J1634):
 the usable energy is what the battery gives; the consumption from the grid (charger losses
 included, what the label's kWh/100 mi shows) is reported next to it. Every single-cycle range
@@ -49,6 +53,13 @@ from .cruise import (
     CRUISE_SPEEDS_KMH,
     CruiseRangeResult,
     cruise_range,
+)
+from .drivable import (
+    MIN_DRIVEN_SHARE,
+    CannotDriveError,
+    check_drives,
+    drive_shortfall,
+    drives,
 )
 from .label import (
     EPA_CITY_WEIGHT,
@@ -68,6 +79,7 @@ from .methods import (
     vehicle_range,
 )
 from .repeat import (
+    MAX_REPEATS,
     RepeatRangeResult,
     repeat_range,
 )
@@ -84,16 +96,22 @@ __all__ = [
     "EPA_HIGHWAY_WEIGHT",
     "EPA_LABEL_FACTOR",
     "KWH_PER_GALLON_EQUIVALENT",
+    "MAX_REPEATS",
+    "MIN_DRIVEN_SHARE",
     "AmbientRangeResult",
+    "CannotDriveError",
     "CruiseRangeResult",
     "RangeResult",
     "RepeatRangeResult",
     "ambient_range",
+    "check_drives",
     "check_vehicle_for_cycle",
     "combined_fuel_economy",
     "combined_range",
     "cruise_range",
     "cycle_range",
+    "drive_shortfall",
+    "drives",
     "epa_range",
     "range_summary",
     "repeat_range",

@@ -17,6 +17,7 @@ from ...outputs.result import Result
 from ...units import MILE_M, WH_TO_J
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
+from .drivable import check_drives
 
 __all__ = [
     "EPA_CITY_WEIGHT",
@@ -92,9 +93,13 @@ def check_vehicle_for_cycle(vehicle: Vehicle, cycle: DriveCycle) -> None:
         )
 
 
-def run_cycle(vehicle: Vehicle, cycle: DriveCycle) -> CycleResult:
+def run_cycle(vehicle: Vehicle, cycle: DriveCycle, *, check: bool = True) -> CycleResult:
+    """The backward run of a range method, refused (:func:`.drivable.check_drives`, unless not
+    *check*) when the car cannot drive the cycle or the battery gains energy over it."""
     check_vehicle_for_cycle(vehicle, cycle)
     result = simulate(vehicle, cycle, model="backward")
+    if check:
+        check_drives(result.summary, vehicle.name, cycle)
     if result.summary["energy_battery_j"] <= 0:
         raise InputError(
             f"{vehicle.name!r} on {cycle.name}: the battery gains energy over the cycle "
@@ -266,7 +271,9 @@ def cycle_range(vehicle: Vehicle | str | os.PathLike[str] | None,
     Raises
     ------
     InputError
-        The battery gains energy over the cycle (no consumption, no range).
+        The battery gains energy over the cycle (no consumption, no range);
+        :class:`~tractive.studies.range.drivable.CannotDriveError` where the car cannot drive
+        the cycle (it covers less than 1 % of its distance).
     """
     car = load_vehicle(vehicle)
     cyc = cycle if isinstance(cycle, DriveCycle) else load_cycle(cycle)

@@ -17,9 +17,11 @@ from ...outputs.result import Result
 from ...units import WH_TO_J
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
+from .drivable import check_drives
 from .label import range_from_consumption, run_cycle
 
 __all__ = [
+    "MAX_REPEATS",
     "RepeatRangeResult",
     "repeat_range",
 ]
@@ -37,7 +39,10 @@ class RepeatRangeResult(Result):
     result : CycleResult
         The simulation of the repetitions (its series hold the SOC trace).
     range_m : float
-        Distance at which the SOC reaches soc_min [m] (interpolated within the step).
+        Distance the car has driven when the SOC reaches soc_min [m]: the end of the step that
+        empties the window, which the engine limits to the energy left (so the step's distance
+        is what that energy carries the car, however long the step). ``tractive cycle`` on the
+        same trip goes on by the car's coast to rest after it.
     time_s : float
         Time at that point [s].
     summary : dict
@@ -58,13 +63,13 @@ class RepeatRangeResult(Result):
 
     @property
     def series(self) -> dict[str, Any]:
-        """The SOC trace up to the end of the range: time_s, distance_m, speed_mps, soc,
+        """The SOC trace up to the end of the range: time_s, distance_m (driven), speed_mps, soc,
         battery_voltage_v, battery_current_a, power_battery_chemical_w."""
         s = self.result.series
         keep = self.result.cycle.time_s <= self.time_s
         return {
             "time_s": s["time_s"][keep],
-            "distance_m": self.result.cycle.distance_m[keep],
+            "distance_m": s["distance_m"][keep],
             "speed_mps": s["speed_mps"][keep],
             "soc": s["soc"][keep],
             "battery_voltage_v": s["battery_voltage_v"][keep],
@@ -88,17 +93,27 @@ class RepeatRangeResult(Result):
         return ax
 
 
+#: Most repetitions of a cycle :func:`repeat_range` drives by default.
+MAX_REPEATS = 2000
+
+#: An SOC this close to soc_min counts as the window spent [-] (1e-9 of the capacity: far less
+#: than one step of any cycle moves it, far more than the rounding of the step that empties it).
+_SOC_EMPTY = 1e-9
+
+
 def repeat_range(
     vehicle: Vehicle | str | os.PathLike[str] | None,
     cycle: DriveCycle | str | os.PathLike[str] = "udds",
     *,
-    max_repeats: int = 2000,
+    max_repeats: int = MAX_REPEATS,
 ) -> RepeatRangeResult:
     r"""Drive *cycle* repeatedly from the initial SOC until the SOC reaches soc_min.
 
     The number of repetitions is estimated from the first cycle's consumption (with a 25 %
-    margin) and the whole sequence is simulated at once; the range is the distance where the SOC
-    trace crosses soc_min, interpolated linearly within that step. It differs from the simple
+    margin) and the whole sequence is simulated at once; the range is the distance the car has
+    driven at the end of the step in which the SOC reaches soc_min (the engine limits that step's
+    power to the energy left, so however coarse the cycle's steps, the last one counts only the
+    distance that energy drives the car). It differs from the simple
     division E_usable / c_first-cycle by the change of the battery's I²R losses as its voltage
     falls with SOC (and by where in the last cycle the window ends).
 
@@ -114,7 +129,10 @@ def repeat_range(
     ------
     InputError
         The road load is negative at a speed of the cycle; the cycle gives energy back on the net;
-        more than *max_repeats* cycles would be needed.
+        more than *max_repeats* cycles would be needed;
+        :class:`~tractive.studies.range.drivable.CannotDriveError` where the car cannot drive the
+        cycle (it covers less than 1 % of it: a grade beyond its grip, a battery spent in the
+        first step), unless its climate control spent the battery while it stood (range 0 km).
     """
     if (isinstance(max_repeats, bool) or not isinstance(max_repeats, int)
             or not 1 <= max_repeats <= 100_000):
@@ -122,7 +140,16 @@ def repeat_range(
                          "100 000")
     car = load_vehicle(vehicle)
     one = cycle if isinstance(cycle, DriveCycle) else load_cycle(cycle)
-    first = run_cycle(car, one)
+    # with the weather the window's bottom moves with the pack's temperature (and the HVAC's
+    # warm-up makes the first cycle the dearest): the range ends where the battery is spent
+    weather = car.hvac.enabled or car.battery_thermal.enabled
+    first = run_cycle(car, one, check=False)
+    s1 = first.summary
+    # a car that stood while its climate control spent the battery has a range: 0 km; any other
+    # that covers (almost) none of the cycle cannot drive it (there is no range to give)
+    if not (weather and s1["battery_depleted"]
+            and s1["energy_hvac_j"] + s1["energy_battery_heater_j"] > 0.0):
+        check_drives(s1, car.name, one)
     b = car.battery
     usable = b.usable_energy_j
     start_soc = b.start_soc
@@ -136,14 +163,12 @@ def repeat_range(
             f"max_repeats = {max_repeats}; expected a longer cycle or a smaller battery"
         )
     n = math.ceil(estimate * 1.25) + 1
-    # with the weather the window's bottom moves with the pack's temperature (and the HVAC's
-    # warm-up makes the first cycle the dearest): the range ends where the battery is spent
-    weather = car.hvac.enabled or car.battery_thermal.enabled
     for _ in range(6):
         long = one.repeat(n)
         res = simulate(car, long, model="backward")
         soc = res.series["soc"]
-        below = np.nonzero(soc <= b.soc_min)[0]
+        # (the step that empties the window may leave it an ulp above soc_min)
+        below = np.nonzero(soc <= b.soc_min + _SOC_EMPTY)[0]
         if (res.summary["battery_depleted"] if weather else below.size):
             break
         n *= 2
@@ -152,22 +177,21 @@ def repeat_range(
     else:  # pragma: no cover
         raise InputError(f"{one.name}: the window is not spent after {n} repetitions")
     t = long.time_s
-    dist = long.distance_m
+    driven = res.series["distance_m"]  # the car's own position, not the cycle's
     if weather:
         # the distance the car drove until it could not go on (it coasts to a stop), and the
         # energy the battery gave until then (the HVAC's included)
-        driven = res.series["distance_m"]
         range_m = float(res.summary["distance_m"])
         k = int(np.nonzero(driven >= range_m)[0][0])
         time_at = float(t[k])
         spent = float(np.sum(res.series["power_battery_chemical_w"][1:k + 1] * long.dt_s[:k]))
         soc_end = float(soc[k])
     else:
+        # the step that empties the window is limited to the energy left in it (the engine's
+        # P_SOC): the car drives what that energy carries it, not the cycle's whole step
         k = int(below[0])
-        s0, s1 = soc[k - 1], soc[k]
-        f = (s0 - b.soc_min) / (s0 - s1) if s0 != s1 else 1.0
-        range_m = float(dist[k - 1] + f * (dist[k] - dist[k - 1]))
-        time_at = float(t[k - 1] + f * (t[k] - t[k - 1]))
+        range_m = float(driven[k])
+        time_at = float(t[k])
         spent = usable * share
         soc_end = b.soc_min
     simple_km = range_from_consumption(usable * share,
@@ -194,11 +218,21 @@ def repeat_range(
         "repeat_time_s": time_at,
         "soc_start": start_soc,
         "soc_end": soc_end,
-        "trace_met": bool(range_m > 0.0 and res.series["trace_miss"][: k + 1].sum() == 0),
+        "trace_met": bool(range_m > 0.0 and _followed(res.series["trace_miss"], k, weather)),
         "repeat_soc_at_cycle_end": [float(soc[i]) for i in ends],
-        "repeat_distance_at_cycle_end_km": [float(dist[i]) / 1000.0 for i in ends],
+        "repeat_distance_at_cycle_end_km": [float(driven[i]) / 1000.0 for i in ends],
     }
     return RepeatRangeResult(car, one, res, range_m, time_at, summary)
+
+
+def _followed(miss: np.ndarray, k: int, weather: bool) -> bool:
+    """Whether the car followed the trace up to sample *k*: with the weather (k where it came to
+    rest) no step missed it; without, the steps that miss it are at most the last ones, where
+    the battery's last energy could not carry the car (the end of the range, not a miss)."""
+    steps = np.nonzero(miss[1:k + 1])[0] + 1
+    if weather or steps.size == 0:
+        return steps.size == 0
+    return bool(steps[-1] == k and steps.size == k - steps[0] + 1)
 
 
 def _window_share(car: Vehicle, soc_start: float) -> float:

@@ -178,7 +178,8 @@ def _choose_gear(base: Vehicle, targets: SizingTargets) -> tuple[float, str]:
 def _root(fun, x0: float, *, lo_limit: float, hi_limit: float, what: str,
           step: float = 0.5, rtol: float = REFINE_RTOL) -> float:
     """The least x in [lo_limit, hi_limit] with fun(x) ≥ rtol/2 (fun increasing): bracket
-    around x0 (steps growing from *step*), then brentq; returns a point where that holds.
+    around x0 (steps growing from *step*, never outside the limits), then brentq; returns a
+    point where that holds (lo_limit itself when it does there).
 
     The floor rtol/2 keeps a binding target met (by 0.5–1.5 rtol) when the other part moves
     within rtol in the next motor–battery round."""
@@ -193,19 +194,21 @@ def _root(fun, x0: float, *, lo_limit: float, hi_limit: float, what: str,
     f0 = fun(x0)
     factor = 1.0 + step
     if f0 >= 0:
-        hi, lo = x0, x0 / factor
-        while fun(lo) >= 0:
+        hi, lo = x0, max(x0 / factor, lo_limit)
+        while lo < hi and fun(lo) >= 0:
+            if lo <= lo_limit:
+                return lo
             factor *= factor
-            hi, lo = lo, lo / factor
-            if lo < lo_limit:
-                return hi
+            hi, lo = lo, max(lo / factor, lo_limit)
+        if lo >= hi:  # x0 is the lower limit
+            return hi
     else:
-        lo, hi = x0, x0 * factor
+        lo, hi = x0, min(x0 * factor, hi_limit)
         while fun(hi) < 0:
-            factor *= factor
-            lo, hi = hi, hi * factor
-            if hi > hi_limit:
+            if hi >= hi_limit:
                 raise InputError(what)
+            factor *= factor
+            lo, hi = hi, min(hi * factor, hi_limit)
     x = float(brentq(fun, lo, hi, rtol=rtol / 4, xtol=1e-12))
     for _ in range(20):  # brentq's answer may sit a hair below the boundary
         if fun(x) >= 0:
@@ -290,10 +293,9 @@ def size_powertrain(
     def one_round(first: bool) -> None:
         st = state
         if targets.range_km is not None:
-            st["energy"] = _size_battery(
+            st["energy"], st["battery_by"] = _size_battery(
                 lambda e, p=st["power"], t=st["torque"]: build(p, t, e), st["energy"], targets,
                 car0, rtol)
-            st["battery_by"] = "range"
         if targets.performance_targets:
             (st["power"], st["torque"], st["torque_min"], st["power_by"],
              st["torque_by"]) = _size_motor(car0, targets, gear, st["energy"], e_pack, w_base,
@@ -346,33 +348,143 @@ def size_powertrain(
 
 
 def _size_battery(build, energy: float, targets: SizingTargets, car0: Vehicle,
-                  rtol: float) -> float:
-    """Least usable energy with a range ≥ the target (the mass growing with it)."""
+                  rtol: float) -> tuple[float, str]:
+    """Least usable energy with a range ≥ the target (the mass growing with it), within the
+    batteries a vehicle file allows (:func:`battery_energy_limits`), and what fixes it.
+
+    A smaller battery is also a weaker one (its power limits and resistance scale with it): if
+    the car follows the range cycle with *energy*, a smaller battery must still follow it, and
+    where that binds rather than the range, it is what fixes the battery. (A larger battery
+    that loses the cycle through its mass is the motor's to follow: :func:`_follow_cycle`.)"""
+    from ..range import CannotDriveError
+
     req = float(targets.range_km)  # type: ignore[arg-type]
     cycle = str(targets.range_cycle)
-    got, _, _ = range_on_cycle(build(energy), cycle)
-    guess = energy * req / got  # the division with the consumption of the current battery
+    _check_repetitions(req, cycle)
+    e_lo, e_hi = battery_energy_limits(build, energy)
+    what = f"--range-km {req:g}: no battery gives {car0.name!r} that on {cycle}"
+    expected = ("expected a shorter range, or a lighter pack (--pack-wh-per-kg) or car")
+
+    follows: dict[float, bool] = {}
+
+    def range_km(e: float) -> float:
+        try:
+            got, follows[e], _ = range_on_cycle(build(e), cycle)
+        except CannotDriveError:  # a battery too small (or too heavy) to drive the cycle
+            if e == energy:
+                raise
+            got, follows[e] = 0.0, False
+        return got
+
+    got = range_km(energy)
+    weak = follows[energy]  # the car follows the cycle: a battery too weak to must not
 
     def margin(e: float) -> float:
-        return range_on_cycle(build(e), cycle)[0] / req - 1.0
+        m = range_km(e) / req - 1.0
+        return m if not weak or e >= energy or follows[e] else min(m, -1.0)
 
-    # the range saturates as the battery carries its own mass: refuse a target beyond it
-    what = (f"--range-km {req:g}: no battery gives {car0.name!r} that on {cycle}: the "
-            "battery's own mass eats what a larger one adds")
-    hi = max(guess, energy) * 1.5
-    try:
-        r_hi = range_on_cycle(build(hi), cycle)[0]
-        while r_hi < req:
-            r_next = range_on_cycle(build(hi * 2.0), cycle)[0]
-            if r_next <= r_hi * 1.01:
-                raise InputError(f"{what} (about {r_next:.4g} km at most)")
-            hi, r_hi = hi * 2.0, r_next
-    except InputError as exc:
-        if str(exc).startswith("--range-km"):
-            raise
-        raise InputError(f"{what} ({exc})") from None
-    return _root(margin, guess, lo_limit=1e-3, hi_limit=hi * 1.01, what=what, step=0.05,
-                 rtol=rtol)
+    # the division with the consumption of the current battery
+    guess = min(max(energy * req / got if got > 0.0 else 2.0 * energy, e_lo), e_hi)
+    # the range saturates as the battery carries its own mass: refuse a target beyond it, with
+    # the most it approaches (E/R = a + bE through the last two batteries: R → 1/b)
+    hi = min(max(guess, energy) * 1.5, e_hi)
+    r_hi = range_km(hi)
+    while r_hi < req:
+        if hi >= e_hi:
+            mass = build(e_hi).mass_kg
+            raise InputError(
+                f"{what}: the battery's own mass eats what a larger one adds, and the largest "
+                f"battery a vehicle file allows, {e_hi:.5g} kWh (the car then {mass:.0f} kg), "
+                f"gives about {r_hi:.4g} km at most; {expected}")
+        nxt = min(hi * 2.0, e_hi)
+        r_next = range_km(nxt)
+        if r_next <= r_hi * 1.01 and nxt < e_hi:
+            best = _asymptote((hi, r_hi), (nxt, r_next))
+            best = max(best if math.isfinite(best) else r_hi, r_hi, r_next)
+            raise InputError(f"{what}: the battery's own mass eats what a larger one adds "
+                             f"(about {best:.4g} km at most); {expected}")
+        hi, r_hi = nxt, r_next
+    e = _root(margin, guess, lo_limit=e_lo, hi_limit=hi, what=what, step=0.05, rtol=rtol)
+    if e <= e_lo and margin(e_lo) > rtol:
+        raise InputError(
+            f"--range-km {req:g}: the smallest battery a vehicle file allows, {e_lo:.4g} kWh, "
+            f"already takes {car0.name!r} {range_km(e_lo):.4g} km on {cycle}; expected a range "
+            "of at least that")
+    if range_km(e) / req - 1.0 > 4.0 * rtol:  # a smaller battery goes far enough: too weak
+        return e, "range_cycle_trace (the battery's power follows its energy)"
+    return e, "range"
+
+
+def _asymptote(a: tuple[float, float], b: tuple[float, float]) -> float:
+    """The range R(E) = E/(α + βE) through two (energy [kWh], range [km]) points tends to as E
+    grows, 1/β [km] (inf where it does not saturate)."""
+    (e1, r1), (e2, r2) = a, b
+    if not (r1 > 0.0 and r2 > 0.0 and e2 != e1):
+        return math.inf
+    beta = (e2 / r2 - e1 / r1) / (e2 - e1)
+    return 1.0 / beta if beta > 0.0 else math.inf
+
+
+def battery_energy_limits(build, energy: float) -> tuple[float, float]:
+    """The least and the most usable energy [kWh] a vehicle file allows the design *build(e)*
+    (its mass and the scaled power limits and resistance following the battery), given that
+    *energy* is allowed: the battery's own bounds, narrowed by bisection to where the design is
+    valid.
+
+    Parameters
+    ----------
+    build : callable
+        Usable energy [kWh] → Vehicle (raising :class:`InputError` where invalid).
+    energy : float
+        A usable energy [kWh] whose design is valid.
+
+    Returns
+    -------
+    (float, float)
+        E_min, E_max [kWh].
+    """
+    from ...vehicle.battery import Battery
+
+    lo_e, hi_e = 0.05, 10_000.0
+    for meta in Battery.__pydantic_fields__["usable_energy_kwh"].metadata:
+        lo_e = float(getattr(meta, "ge", lo_e))
+        hi_e = float(getattr(meta, "le", hi_e))
+
+    def valid(e: float) -> bool:
+        try:
+            build(e)
+        except InputError:
+            return False
+        return True
+
+    def edge(good: float, bad: float) -> float:
+        for _ in range(60):  # to a millionth (relative) of the good end
+            if abs(good - bad) <= 1e-6 * abs(good):
+                break
+            mid = 0.5 * (good + bad)
+            good, bad = (mid, bad) if valid(mid) else (good, mid)
+        return good
+
+    low = lo_e if valid(lo_e) else edge(energy, lo_e)
+    high = hi_e if valid(hi_e) else edge(energy, hi_e)
+    return low, high
+
+
+def _check_repetitions(req_km: float, cycle: str) -> None:
+    """Refuse a range the repeated-cycle method cannot reach within its repetitions."""
+    if cycle.strip().lower() in ("epa", "wltp"):
+        return
+    from ...cycles import load_cycle
+    from ..range import MAX_REPEATS
+
+    one = load_cycle(cycle)
+    # (the method needs a quarter more repetitions than the range, to be sure of reaching it)
+    most = (MAX_REPEATS - 1) / 1.25 * one.total_distance_m / 1000.0
+    if req_km > most:
+        raise InputError(
+            f"--range-km {req_km:g}: that is {1000.0 * req_km / one.total_distance_m:.4g} "
+            f"repetitions of {cycle} ({one.total_distance_m / 1000.0:.4g} km each); expected at "
+            f"most {most:.4g} km on it (a longer cycle or a shorter range)")
 
 
 def _size_motor(car0: Vehicle, targets: SizingTargets, gear: float, energy: float,

@@ -17,8 +17,14 @@ The physics chain, from the lecture (NPTEL Electric Vehicles Part 1, lecture 12)
   :mod:`tractive.physics.traction`);
 - :mod:`tractive.studies.performance` — acceleration, top speed and gradeability;
 - :mod:`tractive.studies.roadload` — coastdown coefficients: units, μ_rr and C_D·A, coastdown fits;
-- :mod:`tractive.studies.range` — range: EPA two-cycle, WLTP, the repeated cycle;
-- :mod:`tractive.io` — vehicle files and presets.
+- :mod:`tractive.studies.range` — range: EPA two-cycle, WLTP, the repeated cycle, ambient
+  temperature, steady cruise;
+- :mod:`tractive.studies.sizing` and :mod:`tractive.studies.tradeoff` — the motor, gear and
+  battery a set of targets needs, and what moving away from it costs;
+- :mod:`tractive.studies.sweep` — parameter sweeps over many vehicles;
+- :mod:`tractive.vehicle.files` — vehicle files and presets (:func:`load_vehicle`; what a file
+  leaves out of its powertrain is derived from what it gives in :mod:`tractive.vehicle.derive`);
+- :mod:`tractive.report` and :mod:`tractive.app` — the HTML report and the interactive app.
 """
 
 from __future__ import annotations

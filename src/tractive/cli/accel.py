@@ -14,7 +14,8 @@ from ._app import JSON_HELP, VEHICLE_HELP, app, console, emit_json, note
 TORQUE_HELP = (
     "Constant motor torque [N·m] at the shaft. Default: the largest constant torque the motor's "
     "envelope allows all the way to the target, min(peak torque, peak power / shaft speed at the "
-    "top speed of the run). Repeat it for a study of several torques."
+    "top speed of the run), and the battery's power and the driven tyres' grip at every speed of "
+    "the run. Repeat it for a study of several torques."
 )
 VARY_HELP = (
     "Parameter study over one vehicle parameter: KEY=START:STOP:COUNT (COUNT values, ends "
@@ -180,8 +181,9 @@ def _print_run(result, name: str, num) -> None:
     s = result.summary
     title = (f"{name}: constant motor torque, {s['initial_speed_kmh']:.4g} → "
              f"{s['target_speed_kmh']:.4g} km/h at θ = {s['grade_deg']:.4g}° ({s['regime']})")
-    caption = ("motor torque: the default, the largest constant torque the envelope allows to "
-               "the target" if s["motor_torque_is_default"] else None)
+    caption = ("motor torque: the default, the largest constant torque the envelope, the "
+               "battery and the tyres allow to the target" if s["motor_torque_is_default"]
+               else None)
     table = Table(title=title, caption=caption)
     table.add_column("quantity")
     table.add_column("unit")

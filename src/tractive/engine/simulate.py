@@ -31,7 +31,8 @@ the driven axle's share; friction brakes take the rest), the auxiliary load, and
 (:func:`simulate`) or thousands in parallel (:func:`simulate_many`).
 
 Energy bookkeeping closes exactly: battery (chemical) energy = net wheel energy + gear + motor +
-battery + friction-brake losses + auxiliary energy.
+battery + friction-brake losses + auxiliary energy + (with the weather model on) the climate
+control's and the pack heater's electrical energy.
 """
 
 from __future__ import annotations
@@ -114,7 +115,9 @@ def simulate(
     Notes
     -----
     The energy balance closes exactly (to rounding):
-    E_battery = E_wheel,net + L_gear + L_motor + L_battery + L_brakes + E_aux.
+    E_battery = E_wheel,net + L_gear + L_motor + L_battery + L_brakes + E_aux + E_HVAC
+    + E_battery_heater, the last two (``energy_hvac_j``, ``energy_battery_heater_j``) zero with
+    the weather model off.
     """
     if model == "forward":
         return simulate_forward(vehicle, cycle, driver=driver, tolerance=tolerance,

@@ -267,3 +267,20 @@ def test_at_the_bottom_of_the_soc_window_there_is_no_performance():
     just_above = lec.with_updates({"battery.initial_soc": lec.battery.soc_min + 0.01})
     assert tractive.performance(just_above).summary["time_0_100_kmh_s"] == pytest.approx(
         tractive.performance(lec).summary["time_0_100_kmh_s"], rel=1e-9)
+
+
+def test_a_battery_without_the_run_s_kinetic_energy_gives_no_time():
+    """0.05 kWh = 180 kJ, and 0–60 mph adds ½·m_eq·v² = ½·1542·26.82² ≈ 555 kJ at the wheels
+    alone: no battery of that size makes the run, whatever its power."""
+    from tractive.studies.performance import window_energy_j
+
+    lec = tractive.load_vehicle("lecture")
+    tiny = lec.with_updates({"battery.usable_energy_kwh": 0.05})
+    assert window_energy_j(tiny) == pytest.approx(0.05 * 3.6e6 * (
+        (tiny.battery.start_soc - tiny.battery.soc_min)
+        / (tiny.battery.soc_max - tiny.battery.soc_min)), rel=0.05)
+    s = tractive.performance(tiny).summary
+    assert s["time_0_60_mph_s"] is None and s["time_0_100_kmh_s"] is None
+    assert s["quarter_mile_s"] is None
+    assert window_energy_j(lec) == pytest.approx(lec.battery.usable_energy_j)  # a full start
+    assert tractive.performance(lec).summary["time_0_60_mph_s"] is not None

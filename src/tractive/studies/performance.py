@@ -41,6 +41,7 @@ from ..physics.limits import (
     check_wind_speed,
     drive_force_limits,
 )
+from ..physics.powertrain import ocv_integral
 from ..physics.resistance import ResistiveForces, resistive_forces
 from ..physics.traction import traction_limited_force, vehicle_driven_rotating_mass
 from ..presentation import echo
@@ -314,7 +315,9 @@ class PerformanceResult(Result):
         The road and the wind of the acceleration runs and the top speed.
     summary : dict
         ``time_0_100_kmh_s``, ``top_speed_kmh``, ``max_start_grade_percent`` (docs/interface.md) and
-        more, unit-suffixed; a time is None when the car never reaches that speed.
+        more, unit-suffixed; a time is None when the car never reaches that speed, or when its
+        battery (from its starting SOC down to SOC_min, :func:`window_energy_j`) holds less than
+        the kinetic energy the run adds, ½·m_eq·(v_1² − v_0²).
     run : MotionResult
         The full-throttle run from rest (to 100 km/h, or as near the top speed as it gets).
     diagram_grades_percent : tuple of float
@@ -408,9 +411,22 @@ class PerformanceResult(Result):
         return fig
 
 
+def window_energy_j(vehicle: Vehicle) -> float:
+    r"""The chemical energy the battery can still give, from its starting SOC down to SOC_min [J]:
+    E_usable · ∫_{SOC_min}^{SOC_0} V_oc ds / ∫_{SOC_min}^{SOC_max} V_oc ds."""
+    bat = vehicle.battery
+    curve = bat.ocv_curve
+    full = ocv_integral(bat.soc_min, bat.soc_max, *curve)
+    return bat.usable_energy_j * ocv_integral(bat.soc_min, max(bat.start_soc, bat.soc_min),
+                                              *curve) / full
+
+
 def _time_between(vehicle: Vehicle, v0: float, v1: float, top: float, theta: float,
                   wind: float) -> float | None:
     if v1 >= top * (1 - 1e-9):
+        return None
+    # the battery cannot give even the kinetic energy the run adds (every loss is on top of it)
+    if window_energy_j(vehicle) < 0.5 * vehicle.equivalent_mass_kg * (v1 * v1 - v0 * v0):
         return None
     run = full_throttle(vehicle, initial_mps=v0, target_mps=v1, grade_rad=theta,
                         wind_speed_mps=wind, n_points=2)
@@ -464,7 +480,8 @@ def performance(
     t80_120 = _time_between(car, 80.0 * KMH_TO_MPS, 120.0 * KMH_TO_MPS, v_top, theta, wind)
     quarter = full_throttle(car, distance_m=QUARTER_MILE_M, grade_rad=theta,
                             wind_speed_mps=wind, n_points=2)
-    reached = quarter.ended_by == "distance"
+    reached = quarter.ended_by == "distance" and window_energy_j(car) >= 0.5 * (
+        car.equivalent_mass_kg * float(quarter.speed_mps[-1]) ** 2)
     run_target = kmh100 if t100 is not None else 0.98 * v_top
     run = full_throttle(car, target_mps=run_target, grade_rad=theta, wind_speed_mps=wind)
     start, start_by = max_start_grade(car)

@@ -298,3 +298,13 @@ def test_effort_is_in_still_air_unless_wind_kmh_is_given(in_tmp):
 ])
 def test_messages_name_the_option_the_user_typed(in_tmp, args, fragments, absent):
     refused(*args, fragments=fragments, absent=absent)
+
+
+def test_the_python_api_s_trade_off_checks_the_scheduler_address():
+    """The trade-off study's own Dask connection (its performance columns) checks the address
+    as the sweep's does, from the Python API too."""
+    from tractive.errors import InputError
+    from tractive.studies.sweep.distributed import connect
+
+    with pytest.raises(InputError, match="--scheduler"):
+        connect("foo")

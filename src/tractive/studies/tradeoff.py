@@ -165,18 +165,9 @@ def _performance_rows(cars: Sequence[Vehicle], columns: tuple[str, ...],
         return [{} for _ in cars]
     if scheduler is None:
         return [_performance_row(c, columns) for c in cars]
-    try:
-        from dask.distributed import Client
-    except ImportError:
-        raise InputError(
-            f"--scheduler {scheduler}: dask.distributed is not installed; expected the extra: "
-            "pip install 'tractive[distributed]'") from None
-    try:
-        client = Client(scheduler, timeout="10s")
-    except (OSError, TimeoutError) as exc:
-        raise InputError(f"--scheduler {scheduler}: cannot connect ({type(exc).__name__}: "
-                         f"{exc}); expected the address of a running Dask scheduler") from None
-    with client:
+    from .sweep.distributed import connect
+
+    with connect(scheduler) as client:
         futures = client.map(_performance_row, list(cars), [columns] * len(cars), pure=False)
         return client.gather(futures)
 

@@ -23,7 +23,7 @@ from ...errors import InputError
 from ...vehicle.params import Vehicle
 from .grid import evaluate_chunk
 
-__all__ = ["check_scheduler_address", "iter_chunks", "run_chunks"]
+__all__ = ["check_scheduler_address", "connect", "iter_chunks", "run_chunks"]
 
 #: Chunks in flight per worker thread of the cluster (at least 4 in all).
 _IN_FLIGHT_PER_THREAD = 2
@@ -50,7 +50,10 @@ def check_scheduler_address(address: object) -> str:
     return text.strip()
 
 
-def _client(address: str):
+def connect(address: str):
+    """A ``dask.distributed.Client`` of the scheduler at *address* (checked first, see
+    :func:`check_scheduler_address`), or an :class:`InputError` naming ``--scheduler``: the extra
+    not installed, or no scheduler answering within 10 s."""
     address = check_scheduler_address(address)
     try:
         from dask.distributed import Client
@@ -96,7 +99,7 @@ def run_chunks(
     from dask.distributed import as_completed
 
     total = grid.size * len(cycles)
-    with _client(address) as client:
+    with connect(address) as client:
         shared_structure, shared_grid = client.scatter([structure, grid], broadcast=True)
         futures = {}
         for ci, cyc in enumerate(cycles):
@@ -142,7 +145,7 @@ def iter_chunks(
     """
     from collections import deque
 
-    with _client(address) as client:
+    with connect(address) as client:
         window = in_flight or max(4, _IN_FLIGHT_PER_THREAD * sum(client.nthreads().values()))
         shared_structure, shared_grid = client.scatter([structure, grid], broadcast=True)
         shared_cycles = [client.scatter(cyc, broadcast=True) for cyc in cycles]

@@ -173,3 +173,22 @@ def test_pareto_on_a_local_cluster_matches_local():
     assert local.columns.tolist() == remote.columns.tolist()
     for col in local.columns:
         assert local[col].tolist() == remote[col].tolist(), col
+
+
+def test_battery_rows_equal_a_direct_run_of_each_design(tmp_path):
+    """A design scales more than the listed knobs: the pack's resistance goes with 1/E
+    (design_vehicle). With 0.5 Ω at 50 kWh the 25 kWh design has 1.0 Ω and the 100 kWh one
+    0.25 Ω: each row's consumption is that design's own backward run, not the base's 0.5 Ω."""
+    import tractive
+    from tractive.studies.sizing import design_vehicle
+    from tractive.studies.tradeoff import battery_study, pareto_front
+
+    base = tractive.Vehicle(mass_kg=1500.0, battery=tractive.Battery(
+        usable_energy_kwh=50.0, internal_resistance_ohm=0.5))
+    table = battery_study(base, [25.0, 50.0, 100.0], cycle="udds").table
+    for e, got in zip((25.0, 50.0, 100.0), table["consumption_battery_wh_per_km"], strict=True):
+        car = design_vehicle(base, energy_kwh=e)
+        want = tractive.simulate(car, "udds", model="backward").summary
+        assert got == pytest.approx(want["consumption_battery_wh_per_km"], rel=1e-12)
+    with pytest.raises(tractive.InputError, match="same length"):
+        pareto_front([1.0, 2.0], [3.0], True, True)

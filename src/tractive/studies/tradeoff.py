@@ -95,19 +95,16 @@ def _design(base: Vehicle, power_w: float | None, gear: float | None, energy: fl
 
 
 def _design_columns(base: Vehicle, cars: Sequence[Vehicle]) -> dict[str, np.ndarray]:
-    """The parameters a design changes, as dotted keys (what the sweep varies)."""
-    keys = ["motor.peak_power_w", "motor.peak_torque_nm", "drivetrain.gear_ratio",
-            "battery.usable_energy_kwh", "mass_kg", "battery.max_discharge_power_w",
-            "battery.max_charge_power_w"]
+    """Every parameter a design changes, as dotted keys (what the sweep varies): whatever
+    :func:`~tractive.studies.sizing.design_vehicle` scales with the design (the battery's
+    resistance with its energy, the curb mass with the mass, …), not a list that can miss one."""
+    from ..engine.packing import scalar_values
 
-    def get(car: Vehicle, key: str) -> float:
-        node: Any = car
-        for part in key.split("."):
-            node = getattr(node, part)
-        return float(node)
-
-    cols = {k: np.array([get(c, k) for c in cars]) for k in keys}
-    return {k: v for k, v in cols.items() if np.any(v != get(base, k))}
+    ref = scalar_values(base)
+    rows = [scalar_values(c) for c in cars]
+    cols = {k: np.array([r[k] for r in rows]) for k in ref}
+    return {k: v for k, v in cols.items()
+            if not np.array_equal(v, np.full(v.shape, ref[k]), equal_nan=True)}
 
 
 def _sweep_designs(base: Vehicle, cars: Sequence[Vehicle], cycle: str,
@@ -424,6 +421,9 @@ def pareto_front(values_a: Sequence[float], values_b: Sequence[float], larger_is
     """
     a = np.asarray(values_a, dtype=float) * (-1.0 if larger_is_better_a else 1.0)
     b = np.asarray(values_b, dtype=float) * (-1.0 if larger_is_better_b else 1.0)
+    if a.ndim != 1 or a.shape != b.shape:
+        raise InputError(f"pareto_front: {a.shape} and {b.shape} values: expected two lists of "
+                         "the same length, one value per point")
     a = np.where(np.isnan(a), np.inf, a)
     b = np.where(np.isnan(b), np.inf, b)
     le = (a[None, :] <= a[:, None]) & (b[None, :] <= b[:, None])

@@ -71,7 +71,7 @@ from tractive.physics.powertrain import (
     regen_fade,
 )
 from tractive.physics.traction import drive_layout, driven_axle_load, traction_limit
-from tractive.units import RPM_TO_RADPS
+from tractive.units import KMH_TO_MPS, RPM_TO_RADPS
 from tractive.vehicle.params import Vehicle
 
 #: Relative slack within which the demanded step counts as within a limit (the engine's
@@ -197,7 +197,9 @@ class Car:
         self.charger_eff = c.charger.efficiency
         self.w_max = mot.max_speed_rpm * RPM_TO_RADPS     # (the loss model's ω_max)
         # the top speed at the motor: its own limit, or the speed limiter's when lower
-        self.w_top = min(self.w_max, self.gear / self.r * c.speed_limit_mps)
+        v_lim = dt.max_vehicle_speed_kmh
+        self.w_top = (self.w_max if v_lim is None else min(
+            self.w_max, self.gear / self.r * v_lim * KMH_TO_MPS)) * (1.0 + 1e-12)
         self.mot = mot
         self.res_ref, self.soc_lo, self.chg_max = self.res, self.soc_min, self.p_chg_max
         hv, bt, env = c.hvac, c.battery_thermal, c.environment
@@ -484,7 +486,7 @@ def reference_run(vehicle: Vehicle, cycle: DriveCycle, *, model: str = "backward
     s = {k: np.zeros(n) for k in SERIES}
     s["speed_mps"][0] = target[0]
     s["soc"][0] = car.soc0
-    s["battery_ocv_v"][0] = s["battery_voltage_v"][0] = np.nan
+    s["battery_ocv_v"][0] = s["battery_voltage_v"][0] = car.ocv(car.soc0)   # no current yet
     s["grade"][0] = cycle.grade[0]
     t_cab, t_pack = car.cabin0, car.pack0
     s["temperature_cabin_c"][0], s["temperature_battery_c"][0] = t_cab, t_pack

@@ -284,3 +284,25 @@ def test_a_battery_without_the_run_s_kinetic_energy_gives_no_time():
     assert s["quarter_mile_s"] is None
     assert window_energy_j(lec) == pytest.approx(lec.battery.usable_energy_j)  # a full start
     assert tractive.performance(lec).summary["time_0_60_mph_s"] is not None
+
+
+def test_the_speed_limiter_bounds_grades_at_speed_and_sizing(cli, tmp_path):
+    """The Bolt's limiter holds it at 146.5 km/h: no grade can be held at 150 km/h, and no motor
+    sizing takes it past that; at exactly the limiter's speed the car holds it (a cruise at its
+    top speed is a cruise, not a trace miss)."""
+    from tractive.cycles import DriveCycle
+
+    bolt = tractive.load_vehicle("chevrolet_bolt_2020")
+    s = tractive.performance(bolt, climb_speed_mps=150.0 / 3.6).summary
+    assert s["max_grade_at_speed_percent"] is None
+    assert s["top_speed_kmh"] == pytest.approx(146.5)
+    for flag, value in (("--top-speed-kmh", "160"), ("--grade-at-speed", "6@160")):
+        cli("size", "--vehicle", "chevrolet_bolt_2020", flag, value, "--out",
+            str(tmp_path / "s.toml")).assert_input_error(flag, "speed limiter", "146.5")
+    limited = tractive.load_vehicle("lecture").with_updates(
+        {"drivetrain.max_vehicle_speed_kmh": 100.0})
+    t = np.arange(0.0, 121.0)
+    cruise = DriveCycle(t, np.full(t.size, 100.0 / 3.6), name="100 km/h")
+    for model in ("backward", "forward"):
+        r = tractive.simulate(limited, cruise, model=model).summary
+        assert r["trace_met"] and r["limited_by_motor_steps"] == 0

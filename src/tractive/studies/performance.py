@@ -230,11 +230,13 @@ def max_grade_at_speed(vehicle: Vehicle, speed_mps: float,
     r"""The steepest grade the car can climb at a steady speed [rad], and what limits it.
 
     θ solves F_max(v, θ) = F_res(v, θ) (a = 0). None when the car cannot hold that speed even on
-    level ground.
+    level ground (also above its speed limit: the motor's, or ``drivetrain.max_vehicle_speed_kmh``).
     """
     require(isinstance(speed_mps, (int, float)) and math.isfinite(speed_mps) and speed_mps >= 0,
             "speed_mps", speed_mps, "a finite speed ≥ 0 m/s")
     car = WheelForceBounds(performance_vehicle(vehicle), check_wind_speed(wind_speed_mps))
+    if speed_mps > car.vehicle.speed_limit_mps * (1.0 + 1e-12):   # the motor's or the limiter's
+        return None, "cannot hold that speed on level ground"
     theta = _grade_root(car, float(speed_mps))
     if theta is None:
         return None, "cannot hold that speed on level ground"

@@ -90,6 +90,16 @@ def _impossible(base: Vehicle, targets: SizingTargets, gear: float) -> None:
 
     f_d, s, hl = _layout(base)
     mu = base.tires.friction_coefficient
+    limiter = base.drivetrain.max_vehicle_speed_kmh
+    asked = ([("--top-speed-kmh", f"{targets.top_speed_kmh:g}", targets.top_speed_kmh)]
+             if targets.top_speed_kmh is not None else [])
+    asked += [("--grade-at-speed", f"{pct:g}@{kmh:g}", kmh) for pct, kmh in targets.grades_at_speed]
+    for option, text, kmh in asked:
+        if limiter is not None and kmh > limiter * (1.0 + 1e-12):
+            raise InputError(
+                f"{option} {text}: above the speed limiter of {base.name!r} "
+                f"(drivetrain.max_vehicle_speed_kmh = {limiter:g}): no motor takes it past that; "
+                f"expected at most {limiter:g} km/h (or a higher limit in the vehicle file)")
     if targets.start_grade_percent is not None:
         limit = 100.0 * float(traction_limited_start_grade(mu, f_d, s, hl,
                                                             _rolling_coefficient(base)))

@@ -15,13 +15,22 @@ import numpy as np
 
 from .units import KWH_TO_J
 
-__all__ = ["describe_key", "echo", "format_echo", "format_number", "scaled"]
+__all__ = ["NO_TERMINAL_SPEED", "describe_key", "echo", "format_echo", "format_number", "scaled"]
+
+#: What a table shows for the terminal speed v_T = √(K2/K1) of a car without drag (K1 = 0: C_D
+#: or the road load's c zero), where the value is infinite.
+NO_TERMINAL_SPEED = "none (no drag: the speed grows without bound)"
 
 #: Key suffix → (unit shown, factor from the key's unit to the unit shown). Longest first.
 _SUFFIXES: tuple[tuple[str, str, float], ...] = (
     ("_kwh_per_100mi", "kWh/100 mi", 1.0),
+    ("_j_per_mol", "J/mol", 1.0),
     ("_wh_per_km", "Wh/km", 1.0),
     ("_kg_per_m3", "kg/m³", 1.0),
+    ("_kg_per_s", "kg/s", 1.0),
+    ("_w_per_m2", "W/m²", 1.0),
+    ("_w_per_k", "W/K", 1.0),
+    ("_j_per_k", "J/K", 1.0),
     ("_w_per_nm", "W/(N·m)", 1.0),
     ("_n_per_mps2", "N/(m/s)²", 1.0),
     ("_n_per_mps", "N/(m/s)", 1.0),
@@ -34,6 +43,7 @@ _SUFFIXES: tuple[tuple[str, str, float], ...] = (
     ("_kwh", "kWh", 1.0),
     ("_rpm", "rpm", 1.0),
     ("_ohm", "Ω", 1.0),
+    ("_pa", "Pa", 1.0),
     ("_mps", "m/s", 1.0),
     ("_deg", "°", 1.0),
     ("_m2", "m²", 1.0),
@@ -93,6 +103,15 @@ _LABELS: dict[str, str] = {
     "energy_battery_j": "battery energy (net)",
     "energy_grid_j": "grid energy (charger losses included)",
     "regen_recovered_j": "regenerated into the battery",
+    # vehicle-file keys whose generic label would read badly (abbreviations, a unit as a word)
+    "cg_height_m": "height of the centre of gravity",
+    "soc_min": "SOC min",
+    "soc_max": "SOC max",
+    "initial_soc": "initial SOC",
+    "ptc_efficiency": "PTC heater efficiency",
+    "heat_pump_carnot_fraction": "heat pump's share of the Carnot COP",
+    "cooling_carnot_fraction": "air conditioner's share of the Carnot COP",
+    "max_charge_c_rate": "max charge rate [1/h]",
 }
 
 

@@ -13,6 +13,7 @@ from typing import Any
 from ..errors import InputError
 from ..vehicle.params import Vehicle, vehicle_from_dict
 from .figures import show_plot
+from .widgets import app_message
 
 __all__ = ["render"]
 
@@ -20,6 +21,26 @@ __all__ = ["render"]
 RANGE_CYCLES = ("wltp", "epa", "udds", "hwfet", "us06", "wltc_class3b")
 #: Designs per trade-off study in the page.
 DESIGNS = 7
+#: The tab's fields by the flag of ``tractive size`` that gives the same target.
+FIELD_LABELS = {
+    "--accel-0-100-s": "0–100 km/h at most [s]",
+    "--top-speed-kmh": "Top speed at least [km/h]",
+    "--start-grade-percent": "Start grade at least [%]",
+    "--grade-at-speed": "Grades at speed",
+    "--range-km": "Range at least [km]",
+    "--range-cycle": "Range on",
+}
+#: The flags in the library's messages (``--range-km 400: …``, ``--range-km = 0: …``, a list
+#: of them) as the tab's fields are labelled; the pack's specific energy is the default's here
+#: (no field sets it).
+SIZING_WORDS = {
+    **{f"{flag} = ": f"{label} = " for flag, label in FIELD_LABELS.items()},
+    **{f"{flag} ": f"{label} = " for flag, label in FIELD_LABELS.items()},
+    **FIELD_LABELS,
+    "--grade-at-speed grade = ": "Grades at speed: grade = ",
+    "--grade-at-speed speed = ": "Grades at speed: speed = ",
+    " (--pack-wh-per-kg)": "",
+}
 
 
 def _targets(values: dict[str, Any]):
@@ -104,7 +125,7 @@ def render(st, car: Vehicle) -> None:
         }
         _targets(values)  # validates (one message naming the target)
     except InputError as exc:
-        st.error(f"error: {exc}")
+        st.error(f"error: {app_message(exc, SIZING_WORDS)}")
         return
     except ValueError:
         return
@@ -114,7 +135,7 @@ def render(st, car: Vehicle) -> None:
         with st.spinner("Sizing…"):
             result = cached_size(key, json.dumps(values, sort_keys=True))
     except InputError as exc:
-        st.error(f"error: {exc}")
+        st.error(f"error: {app_message(exc, SIZING_WORDS)}")
         return
     s = result.summary
     cols = st.columns(4)

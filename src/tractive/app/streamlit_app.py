@@ -25,13 +25,22 @@ import streamlit as st
 import tractive
 from tractive.app.figures import show_plot
 from tractive.app.sizing_tab import render as render_sizing
-from tractive.app.widgets import SLIDERS, changed, slider_range, slider_values, vehicle_updates
+from tractive.app.widgets import (
+    SLIDERS,
+    app_message,
+    changed,
+    slider_range,
+    slider_values,
+    vehicle_updates,
+)
 from tractive.cycles import cycle_names, read_cycle_csv
 from tractive.errors import InputError
 from tractive.physics.forces import grade_angle_from_degrees
+from tractive.presentation import NO_TERMINAL_SPEED
 from tractive.studies.dynamics import max_constant_torque
 from tractive.studies.range import cycle_range, epa_range, repeat_range, wltp_range
 from tractive.units import KMH_TO_MPS, MPS_TO_KMH, WH_TO_J
+from tractive.vehicle.derive import resolve
 from tractive.vehicle.params import Vehicle, vehicle_from_dict
 
 #: Largest file a user may upload [bytes] (vehicle file or cycle CSV).
@@ -70,6 +79,14 @@ def _parse_number(text: str, label: str, low: float, high: float) -> float | Non
     return value
 
 
+#: The command line's words in the library's messages, as the app's page says them: the
+#: Performance tab runs on level ground, so a grade is no way out there.
+PERFORMANCE_WORDS = {"; choose a gentler --grade-deg": " (on level ground); give it more motor "
+                     "torque or less mass (the sidebar's sliders) or choose another vehicle"}
+#: The default constant torque of the dynamic equation, as tractive accel's (from rest to this).
+DEFAULT_TARGET_KMH = 100.0
+
+
 def _vehicle_key(car: Vehicle) -> str:
     """The vehicle as a JSON string: the cache key of the studies below."""
     return json.dumps(car.to_dict(), sort_keys=True)
@@ -106,10 +123,14 @@ with st.sidebar:
     if upload is not None:
         text = _uploaded_text(upload, "TOML vehicle file")
         if text is not None:
-            try:
-                base = vehicle_from_dict(tomllib.loads(text), source=upload.name)
+            try:   # as the CLI reads a file: what it omits of the powertrain derived from it
+                base = resolve(tomllib.loads(text.removeprefix("\ufeff")),
+                               source=upload.name).vehicle
             except tomllib.TOMLDecodeError as exc:
                 st.error(f"error: {upload.name}: malformed TOML ({exc}); showing {preset}")
+            except RecursionError:
+                st.error(f"error: {upload.name}: malformed TOML (nested too deeply); showing "
+                         f"{preset}")
             except InputError as exc:
                 st.error(f"error: {exc}; showing {preset}")
             else:
@@ -151,13 +172,22 @@ with st.sidebar:
                 "μ_rr, so those sliders are off.")
     if moved:
         st.caption("Changed from the vehicle: " + "; ".join(moved))
-    # default: the largest constant torque the envelope allows up to 100 km/h (tractive accel's)
-    allowed = max_constant_torque(car, 100.0 * KMH_TO_MPS)
-    default_torque = float(min(max(5.0, 5.0 * (allowed // 5.0)), 2000.0))
+    # default: tractive accel's, the largest constant torque the motor's envelope, the
+    # battery's power and the tyres' grip hold from rest to 100 km/h on level ground, exactly
+    # (not rounded to the slider's step: the numbers are the CLI's)
+    try:
+        default_torque = float(tractive.accelerate(
+            car, target_mps=DEFAULT_TARGET_KMH * KMH_TO_MPS).summary["motor_torque_nm"])
+    except InputError:   # no constant torque gets there: the envelope's, and the tab says why
+        default_torque = float(max_constant_torque(car, DEFAULT_TARGET_KMH * KMH_TO_MPS))
+    default_torque = max(5.0, default_torque)
     if st.session_state.get("torque") is None:
         st.session_state["torque"] = default_torque
     torque = st.slider("Motor torque T_M [N·m] (constant, for the dynamic equation)", 5.0,
-                       max(2000.0, default_torque), step=5.0, key="torque")
+                       max(2000.0, default_torque), step=5.0, format="%.1f", key="torque")
+    st.caption(f"Default {default_torque:.4g} N·m: the largest constant torque the motor, the "
+               f"battery and the tyres hold from rest to {DEFAULT_TARGET_KMH:g} km/h (tractive "
+               "accel's).")
 
 theta = float(grade_angle_from_degrees(grade_deg))
 wind_kmh = car.environment.wind_speed_mps * MPS_TO_KMH
@@ -210,8 +240,9 @@ with accel_tab:
             else:
                 s = run.summary
                 cols = st.columns(4)
+                v_t = s["terminal_speed_mps"] * MPS_TO_KMH
                 cols[0].metric("Terminal speed v_T [km/h]",
-                               f"{s['terminal_speed_mps'] * MPS_TO_KMH:.1f}")
+                               f"{v_t:.1f}" if np.isfinite(v_t) else "none")
                 cols[1].metric(f"Time to {target:g} km/h [s]", f"{s['time_to_target_s']:.2f}")
                 cols[2].metric("Distance [m]", f"{s['distance_to_target_m']:.1f}")
                 cols[3].metric("Energy at the motor [kJ]", f"{s['energy_motor_j'] / 1000:.1f}")
@@ -219,7 +250,8 @@ with accel_tab:
                            "v(t) = v_T·tanh(K1·v_T·t) (lecture 12, \"Dynamic Equation\"). v_T "
                            "is where this constant torque balances drag: it ignores the motor's "
                            "power and speed limits, so it can exceed the top speed of the "
-                           "Performance tab.")
+                           "Performance tab." + ("" if np.isfinite(v_t) else
+                                                 f" Here v_T: {NO_TERMINAL_SPEED}."))
                 show_plot(st, lambda axes: run.plot(ax=axes), (8, 7), (3, 1), layout=True,
                           sharex=True)
                 st.download_button("Download the run (CSV)", run.to_dataframe().to_csv(index=False),
@@ -231,7 +263,7 @@ with perf_tab:
         try:
             perf = _performance(_vehicle_key(car))
         except InputError as exc:
-            st.error(f"error: {exc}")
+            st.error(f"error: {app_message(exc, PERFORMANCE_WORDS)}")
         else:
             p = perf.summary
             cols = st.columns(4)
@@ -341,7 +373,7 @@ with compare_tab:
                                             epa=_epa(_vehicle_key(c)), wltp=_wltp(_vehicle_key(c)))
                            for c in cars]
             except InputError as exc:
-                st.error(f"error: {exc}")
+                st.error(f"error: {app_message(exc, PERFORMANCE_WORDS)}")
             else:
                 names = [c.name for c in cars]
                 header, *body = comparison_rows(names, numbers)

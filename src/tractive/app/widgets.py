@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from ..units import MPS_TO_KMH
 from ..vehicle.params import Vehicle
 
-__all__ = ["SLIDERS", "SliderSpec", "changed", "slider_range", "slider_values", "vehicle_updates"]
+__all__ = ["SLIDERS", "SliderSpec", "app_message", "changed", "slider_range", "slider_values",
+           "vehicle_updates"]
 
 
 @dataclass(frozen=True)
@@ -133,3 +134,13 @@ def changed(vehicle: Vehicle, values: Mapping[str, float]) -> list[str]:
         if spec.key in values and float(values[spec.key]) != spec.value_of(vehicle):
             lines.append(f"{spec.label}: {spec.value_of(vehicle):g} → {float(values[spec.key]):g}")
     return lines
+
+
+def app_message(message: object, words: Mapping[str, str]) -> str:
+    """A library message (an :class:`~tractive.errors.InputError`'s text) worded for the app:
+    each of *words*' texts, the command line's flags and their advice, replaced by the app's
+    (the widget's label), longest first so that a flag is not replaced inside a longer one."""
+    text = str(message)
+    for old in sorted(words, key=len, reverse=True):
+        text = text.replace(old, words[old])
+    return text

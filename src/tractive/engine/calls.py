@@ -16,17 +16,38 @@ from .packing import DEFAULT_OCV, Packed, compiled, pack, route
 from .summary import backward_block, check_model
 
 
+def start_ocv(packed: Packed) -> float:
+    """The open-circuit voltage [V] of the first packed vehicle at its starting SOC, as the
+    engine takes it (:func:`~tractive.engine.kernels.battery.ocv_segments` and
+    :func:`~tractive.engine.kernels.battery.battery_state`): the vehicle's own curve, or the
+    default one scaled by its nominal voltage, linear between knots, the same operations in the
+    same order (so the same float as the engine's OCV at the start of the first step)."""
+    p = packed.params[0]
+    if p["has_ocv"] > 0.0:
+        n = int(p["ocv_points"])
+        cs, cv, scale = packed.osoc[0, :n], packed.ov[0, :n], 1.0
+    else:
+        cs, cv, scale = DEFAULT_OCV[0], DEFAULT_OCV[1], float(p["nominal_voltage_v"])
+    soc = float(p["soc_start"])
+    seg = 0
+    while seg < cs.size - 2 and soc > cs[seg + 1]:
+        seg += 1
+    slope = scale * (float(cv[seg + 1]) - float(cv[seg])) / (float(cs[seg + 1]) - float(cs[seg]))
+    icept = scale * float(cv[seg]) - slope * float(cs[seg])
+    return icept + slope * soc
+
+
 def first_row(packed: Packed, cycle: DriveCycle) -> np.ndarray:
     """A series table for one vehicle with its first row (the cycle's start) written; the
-    engine writes every later row."""
+    engine writes every later row. At the start no current flows: the OCV at the starting SOC
+    (:func:`start_ocv`) is the terminal voltage too."""
     kb = compiled()
     rows = np.empty((cycle.speed_mps.size, kb.N_SERIES))
     rows[0] = 0.0
     idx = kb.SERIES_INDEX
     rows[0, idx["speed_mps"]] = cycle.speed_mps[0]
     rows[0, idx["soc"]] = packed.params[0]["soc_start"]
-    rows[0, idx["battery_ocv_v"]] = np.nan
-    rows[0, idx["battery_voltage_v"]] = np.nan
+    rows[0, idx["battery_ocv_v"]] = rows[0, idx["battery_voltage_v"]] = start_ocv(packed)
     rows[0, idx["grade"]] = cycle.grade[0]
     rows[0, idx["temperature_cabin_c"]] = packed.params[0]["cabin_initial_c"]
     rows[0, idx["temperature_battery_c"]] = packed.params[0]["battery_initial_c"]

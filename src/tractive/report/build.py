@@ -112,14 +112,20 @@ def build_report(
     """
     from ..outputs import check_output_folder, created_folder, write_all
     from ..studies.performance import performance
-    from ..vehicle.files import load_vehicle
+    from ..studies.sweep.grid import file_gives_density
+    from ..vehicle.files import resolve_vehicle
 
     start = time.perf_counter()
     out = check_output_folder(out_dir, "--out", files=("report.html",), folders=("figures",))
     specs = list(vehicle) if isinstance(vehicle, list | tuple) else [vehicle]
     if not specs:
         raise InputError("--vehicle: expected at least one vehicle")
-    cars = [load_vehicle(v) for v in specs]
+    # as the commands load them: what a file omits derived, and where each value came from (a
+    # Vehicle object as it is, nothing said of its values' sources)
+    resolved = [None if isinstance(v, Vehicle) else resolve_vehicle(v) for v in specs]
+    cars = [v if r is None else r.vehicle for v, r in zip(specs, resolved, strict=True)]
+    sources = [None if r is None else r.sources for r in resolved]
+    keep_density = [r is not None and file_gives_density(r) for r in resolved]
     data = [{"vehicle": car.to_dict()} for car in cars]
     perf = []
     for car in cars:
@@ -129,12 +135,12 @@ def build_report(
             perf.append(exc)
     tops = [None if isinstance(p, InputError) else p.summary["top_speed_kmh"] for p in perf]
     sections = [
-        vehicle_section(cars),
+        vehicle_section(cars, sources),
         effort_section(cars, data),
         accel_section(cars, data, tops),
         cycle_section(cars, cycles, data),
         range_section(cars, data),
-        weather_section(cars, data),
+        weather_section(cars, data, keep_density),
         performance_section(cars, data, perf),
         *_sizing_sections(cars, data, sizing_targets),
     ]

@@ -6,13 +6,19 @@ from __future__ import annotations
 
 import html
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
-from ..presentation import describe_key, format_echo, format_number, scaled
+from ..presentation import (
+    NO_TERMINAL_SPEED,
+    describe_key,
+    format_echo,
+    format_number,
+    scaled,
+)
 from ..studies.compare import Quantity
 from ..studies.performance import performance_mass_note
 from ..units import KMH_TO_MPS, MPS_TO_KMH
@@ -40,32 +46,65 @@ def _cell(value: Any, digits: int | None = None) -> str:
     return html.escape(format_number(value, digits))
 
 
-def _vehicle_quantities(car: Vehicle) -> list[Quantity]:
+#: Significant digits of a derived vehicle value in the vehicle table (what the file gives is
+#: shown as given).
+DERIVED_DIGITS = 4
+
+
+def _significant(value: float, digits: int = DERIVED_DIGITS) -> float:
+    if value == 0.0 or not math.isfinite(value):
+        return value
+    return round(value, digits - 1 - math.floor(math.log10(abs(value))))
+
+
+class DerivedQuantity(Quantity):
+    """A vehicle value the file omits and the resolver derived from what it gives
+    (:mod:`tractive.vehicle.derive`): rounded to :data:`DERIVED_DIGITS` significant digits and
+    marked as derived."""
+
+    def text(self) -> str:
+        return f"{format_echo(self.value)} (derived)"
+
+
+def _vehicle_quantities(car: Vehicle, sources: Mapping[str, str] | None = None
+                        ) -> list[Quantity]:
+    """The vehicle's parameters as table rows; with *sources* (the resolver's, dotted key →
+    file/derived/default) the derived ones rounded and marked."""
     rows: list[Quantity] = [Quantity("name", car.name)]
+    sources = sources or {}
 
     def walk(prefix: str, node: dict[str, Any]) -> None:
         for key, value in node.items():
+            dotted = prefix + key
             if isinstance(value, dict):
-                walk(f"{prefix}{key}.", value)
+                walk(f"{dotted}.", value)
             elif value is None:
                 continue
             elif isinstance(value, tuple | list):
                 text = (", ".join(format_echo(v) for v in value)
                         if not value or not isinstance(value[0], tuple | list)
                         else f"table {len(value)}×{len(value[0])}")
-                rows.append(Quantity(f"{describe_key(prefix + key, False)[0]} ({prefix + key})",
-                                     text))
+                rows.append(Quantity(f"{describe_key(dotted, False)[0]} ({dotted})", text))
             else:
-                label = describe_key(prefix + key, convert=False)[0]
-                rows.append(Quantity(f"{label} ({prefix + key})", value, echo=True))
+                label = f"{describe_key(dotted, convert=False)[0]} ({dotted})"
+                if sources.get(dotted) != "derived":
+                    rows.append(Quantity(label, value, echo=True))
+                elif isinstance(value, bool) or not isinstance(value, int | float):
+                    rows.append(Quantity(label, f"{format_number(value)} (derived)"))
+                else:
+                    rows.append(DerivedQuantity(label, _significant(float(value)), echo=True))
 
     walk("", {k: v for k, v in car.to_dict().items() if k != "name"})
     rows.append(Quantity("equivalent mass m_eq [kg] (derived)", car.equivalent_mass_kg, 1))
     return rows
 
 
-def vehicle_section(cars: Sequence[Vehicle]) -> Section:
-    per_car = [_vehicle_quantities(c) for c in cars]
+def vehicle_section(cars: Sequence[Vehicle],
+                    sources: Sequence[Mapping[str, str] | None] | None = None) -> Section:
+    """The vehicles' parameters; *sources*, one per car (None for a car given as a Vehicle),
+    says which values the file gave and which were derived from them."""
+    sources = list(sources) if sources is not None else [None] * len(cars)
+    per_car = [_vehicle_quantities(c, src) for c, src in zip(cars, sources, strict=True)]
     if len(cars) > 1:   # align the rows: a parameter one vehicle file has and another lacks
         labels: list[str] = []
         for qs in per_car:
@@ -75,8 +114,10 @@ def vehicle_section(cars: Sequence[Vehicle]) -> Section:
     return Section(
         "The vehicle" if len(cars) == 1 else "The vehicles",
         "Every parameter with its unit and, in brackets, its key in the vehicle file "
-        "(docs/vehicle-file.md), as given. The equivalent mass is m + (J_wheels + G²·J_M/η_g)/r², "
-        "the lecture's m + J/r².",
+        "(docs/vehicle-file.md), as given. A value marked derived is one the file leaves out "
+        "and tractive derives from what it gives (tractive vehicles --show lists each value's "
+        f"source), shown to {DERIVED_DIGITS} significant digits. The equivalent mass is "
+        "m + (J_wheels + G²·J_M/η_g)/r², the lecture's m + J/r².",
         tables=[("Parameters", quantity_table([c.name for c in cars], per_car))],
     )
 
@@ -170,7 +211,11 @@ def accel_section(cars: Sequence[Vehicle], data: list[dict[str, Any]],
         d["accel"] = run.summary
         runs.append(run)
         v_t = run.summary["terminal_speed_mps"] * MPS_TO_KMH
-        if top is not None and v_t > top:
+        if not math.isfinite(v_t):
+            notes.append(f"{html.escape(car.name)}: terminal speed v_T: {NO_TERMINAL_SPEED}; "
+                         "the motor's power and speed limits end the climb of the real car "
+                         "(Performance).")
+        elif top is not None and v_t > top:
             notes.append(
                 f"{html.escape(car.name)}: the terminal speed v_T = {v_t:.1f} km/h is above the "
                 f"top speed of {top:.1f} km/h (Performance) with no contradiction: v_T is where "
@@ -207,8 +252,12 @@ def accel_section(cars: Sequence[Vehicle], data: list[dict[str, Any]],
                               overlay(one, runs, (9.0, 3.6), (1, 2))))
     per_car = [summary_quantities(r.summary, keys) if r is not None else
                [Quantity(describe_key(k)[0], None) for k in keys] for r in runs]
-    intro = ("From rest to 100 km/h with the largest constant torque the motor's envelope allows "
-             "all the way (the default of tractive accel). ΔE_TE = t_f·P_avg at the wheels, "
+    v_t_label = describe_key("terminal_speed_kmh")[0]
+    per_car = [[Quantity(q.label, NO_TERMINAL_SPEED) if q.label == v_t_label and isinstance(
+                q.value, float) and math.isinf(q.value) else q for q in qs] for qs in per_car]
+    intro = ("From rest to 100 km/h with the largest constant torque the motor's envelope, the "
+             "battery's power and the tyres' grip allow all the way (the default of tractive "
+             "accel). ΔE_TE = t_f·P_avg at the wheels, "
              "ΔE_M = ΔE_TE/η_g at the motor shaft.")
     return Section(
         "The dynamic equation under constant motor torque",
@@ -391,21 +440,30 @@ def range_section(cars: Sequence[Vehicle], data: list[dict[str, Any]]) -> Sectio
 CRUISE_TEMPERATURES_C = (20.0, 0.0)
 
 
-def weather_section(cars: Sequence[Vehicle], data: list[dict[str, Any]]) -> Section:
+def weather_section(cars: Sequence[Vehicle], data: list[dict[str, Any]],
+                    keep_density: Sequence[bool] | None = None) -> Section:
     """Range against the outside temperature, climate control off and on
     (:func:`tractive.studies.range.ambient_range`, as ``tractive range --method ambient``), and
     the best steady speed on a mild and a freezing day with the cabin heated
-    (:func:`tractive.studies.range.cruise_range`, as ``tractive range --method cruise``)."""
+    (:func:`tractive.studies.range.cruise_range`, as ``tractive range --method cruise
+    --ambient-c T --hvac on``).
+
+    *keep_density*, one flag per car: keep the car's air density at every temperature rather
+    than the ideal-gas law's, as the commands do for a vehicle file that gives it
+    (:func:`tractive.studies.sweep.grid.file_gives_density`); all False by default (a
+    :class:`Vehicle` object: nothing says where its density came from)."""
     from ..physics.climate import with_climate
     from ..studies.range import ambient_range, cruise_range
 
+    keeps = list(keep_density) if keep_density is not None else [False] * len(cars)
     studies = []
     cruises = []
-    for car, d in zip(cars, data, strict=True):
-        study = ambient_range(car, "udds")
+    for car, d, keep in zip(cars, data, keeps, strict=True):
+        study = ambient_range(car, "udds", keep_density=keep)
         d["range_ambient"] = study.summary
         studies.append(study)
-        runs = [cruise_range(with_climate(car, t, True)) for t in CRUISE_TEMPERATURES_C]
+        runs = [cruise_range(with_climate(car, t, True, keep_density=keep))
+                for t in CRUISE_TEMPERATURES_C]
         d["range_cruise"] = [r.summary for r in runs]
         cruises.append(runs)
     temps = studies[0].summary["ambient_temperatures_c"]
@@ -428,7 +486,9 @@ def weather_section(cars: Sequence[Vehicle], data: list[dict[str, Any]]) -> Sect
                 "[km/h] (range [km])",
                 f"{c['cruise_best_speed_kmh']:.0f} ({c['range_cruise_best_km']:.0f})"))
     caption = ("The repeat range on UDDS from a soak at each outside temperature: the air's "
-               "density, the battery's resistance, usable window and cold regeneration "
+               "density (by the ideal-gas law, unless the vehicle file gives it: then the file's, "
+               "as tractive range keeps it), the battery's resistance, usable window and cold "
+               "regeneration "
                "(climate control off), and the cabin's heating or air conditioning to its set "
                "point (on); docs/vehicle-file.md, docs/validation.md.")
     if len(cars) == 1:
@@ -467,17 +527,17 @@ def weather_section(cars: Sequence[Vehicle], data: list[dict[str, Any]]) -> Sect
 
     cruise = Figure("range_cruise", "Range at a steady speed, cabin heated (★ the best speed)",
                     "An hour at each steady speed with the climate control on and the cabin at "
-                    "its set point, on a mild and a freezing day (the air's density by the "
-                    "ideal-gas law at each, as in the study above): the drag grows with the speed, "
-                    "the heater's hourly load is spread over more kilometres, so the best speed "
-                    "rises in the cold (docs/validation.md compares it with fleet data).",
+                    "its set point, on a mild and a freezing day (the air's density as in the "
+                    "study above): the drag grows with the speed, the heater's hourly load is "
+                    "spread over more kilometres, so the best speed rises in the cold "
+                    "(docs/validation.md compares it with fleet data).",
                     svg_text(draw_cruise, size=(7.5, 3.8)))
     return Section(
         "Range in the cold and the heat",
         "How far the car goes from a soak at each outside temperature, with the climate control "
         "off and on (tractive range --method ambient gives the same numbers), and at a steady "
         "speed on a mild and a freezing day with the cabin heated (tractive range --method "
-        "cruise).",
+        "cruise --ambient-c T --hvac on gives the same numbers).",
         tables=[("Range against the outside temperature", quantity_table(names, per_car))],
         figures=[figure, cruise],
     )

@@ -53,14 +53,58 @@ def sizing_section(car: Vehicle, data: dict[str, Any], targets=None, *,
     from ..studies.sizing import size_powertrain
     from ..studies.tradeoff import battery_study, default_values, gear_study, motor_study
 
+    tables: list[tuple[str, list[tuple[str, ...]]]] = []
+    figures: list[Figure] = []
+    notes = []
     try:
         goal = own_targets(car, data) if targets is None else targets
         result = size_powertrain(car, goal, rtol=rtol)
-    except InputError as exc:
+    except InputError as exc:   # said, and the trade-offs below still run
         data["sizing"] = {"error": str(exc)}
-        return Section("Sizing", f"Not possible for this vehicle: {html.escape(str(exc))}")
+        notes.append(f"Not possible for this vehicle: {html.escape(str(exc))}")
+    else:
+        data["sizing"] = result.summary
+        tables, figure = _sized_tables(result)
+        figures.append(figure)
+    if studies:
+        runs = (
+            ("battery", lambda: battery_study(car, default_values(car, "energy", REPORT_DESIGNS),
+                                              acceleration=False),
+             "Battery size against range, mass and consumption (WLTC class 3b): the battery's "
+             "mass grows with its energy, so the range grows less than the energy."),
+            ("motor", lambda: motor_study(car, default_values(car, "power", REPORT_DESIGNS)),
+             "Motor power (torque following at the base speed) against the 0–100 km/h time and "
+             "the consumption on WLTC class 3b."),
+            ("gear", lambda: gear_study(car, default_values(car, "gear", REPORT_DESIGNS)),
+             "Gear ratio against the launch (0–100 km/h, steepest start grade), the top speed "
+             "(the motor's speed limit) and the consumption on WLTC class 3b."),
+        )
+        for kind, run, caption in runs:
+            try:    # a design the study cannot run (a cycle it cannot drive): said, not fatal
+                study = run()
+            except InputError as exc:
+                data[f"tradeoff_{kind}"] = {"error": str(exc)}
+                notes.append(f"Trade-off {kind}: not possible: {html.escape(str(exc))}")
+                continue
+            data[f"tradeoff_{kind}"] = study.summary
+            n = len(study.panels)
+            figures.append(Figure(f"tradeoff_{kind}", f"Trade-off: {kind}", caption,
+                                  svg_text(lambda axes, st=study: st.plot(ax=axes),
+                                           size=(3.2 * n + 1.0, 3.4), subplots=(1, n),
+                                           layout=False)))
+    intro = ("The smallest motor, gear and battery for the targets (tractive size), starting "
+             "from this vehicle's body, tyres and motor technology")
+    intro += (": here its own 0–100 km/h time, top speed and WLTP range, a round trip that "
+              "shows which figure fixes which part." if targets is None else ".")
+    if notes and data["sizing"].get("error"):
+        intro = notes.pop(0)
+    intro += "".join(f"</p><p>{n}" for n in notes)
+    return Section("Sizing", intro, tables=tables, figures=figures)
+
+
+def _sized_tables(result) -> tuple[list[tuple[str, list[tuple[str, ...]]]], Figure]:
+    """The targets and sized-powertrain tables and the figure of a sizing *result*."""
     s = result.summary
-    data["sizing"] = s
     base = result.base
     target_rows = [("target", "required", "achieved", "margin", "limited by", "binds")]
     target_rows += [(html.escape(r["label"]), f"{number_cell(r['required'])} {r['unit']}",
@@ -80,37 +124,12 @@ def sizing_section(car: Vehicle, data: dict[str, Any], targets=None, *,
              ("mass", f"{s['mass_kg']:.1f} kg", f"{base.mass_kg:.1f} kg",
               f"battery at {s['battery_mass_per_usable_kwh_kg']:.3g} kg per usable kWh "
               f"({s['pack_specific_energy_wh_per_kg']:g} Wh/kg pack)")]
-    figures = [Figure(
+    figure = Figure(
         "sizing", "The sized car against its targets",
         "Left: the sized car's most force at the wheels (motor envelope through the gear, the "
         "battery, the tyres' traction limit) against the resistance on the target grades, with "
         "the top-speed target. Right: each target's achieved value as a share of the required "
         "one; red bars bind (100 %: just met).",
         svg_text(lambda axes: result.plot(ax=axes), size=(11.0, 4.4), subplots=(1, 2),
-                 layout=False))]
-    if studies:
-        runs = (
-            ("battery", battery_study(car, default_values(car, "energy", REPORT_DESIGNS),
-                                      acceleration=False),
-             "Battery size against range, mass and consumption (WLTC class 3b): the battery's "
-             "mass grows with its energy, so the range grows less than the energy."),
-            ("motor", motor_study(car, default_values(car, "power", REPORT_DESIGNS)),
-             "Motor power (torque following at the base speed) against the 0–100 km/h time and "
-             "the consumption on WLTC class 3b."),
-            ("gear", gear_study(car, default_values(car, "gear", REPORT_DESIGNS)),
-             "Gear ratio against the launch (0–100 km/h, steepest start grade), the top speed "
-             "(the motor's speed limit) and the consumption on WLTC class 3b."),
-        )
-        for kind, study, caption in runs:
-            data[f"tradeoff_{kind}"] = study.summary
-            n = len(study.panels)
-            figures.append(Figure(f"tradeoff_{kind}", f"Trade-off: {kind}", caption,
-                                  svg_text(lambda axes, st=study: st.plot(ax=axes),
-                                           size=(3.2 * n + 1.0, 3.4), subplots=(1, n),
-                                           layout=False)))
-    intro = ("The smallest motor, gear and battery for the targets (tractive size), starting "
-             "from this vehicle's body, tyres and motor technology")
-    intro += (": here its own 0–100 km/h time, top speed and WLTP range, a round trip that "
-              "shows which figure fixes which part." if targets is None else ".")
-    return Section("Sizing", intro, tables=[("Targets", target_rows),
-                                            ("Sized powertrain", parts)], figures=figures)
+                 layout=False))
+    return [("Targets", target_rows), ("Sized powertrain", parts)], figure

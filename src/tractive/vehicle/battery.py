@@ -47,8 +47,9 @@ class Battery:
         at 1 C, R = 0.03·V_nom²/(E_usable/1 h).
     ocv_soc, ocv_v : tuple of float or None
         The open-circuit voltage curve: SOC points (strictly increasing, spanning the window) and
-        voltages [V] (above 0, at most 3000); when omitted, a generic NMC curve scaled to
-        nominal_voltage_v.
+        voltages [V] (above 0, at most 3000, never falling as the SOC rises: a cell's OCV does
+        not drop as it is charged; flat segments allowed); when omitted, a generic NMC curve
+        scaled to nominal_voltage_v.
     """
 
     usable_energy_kwh: num(ge=0.05, le=10_000.0) = 50.0
@@ -92,6 +93,14 @@ class Battery:
                 )
             if min(self.ocv_v) <= 0 or max(self.ocv_v) > 3000.0:
                 raise ValueError("ocv_v: expected voltages above 0 and at most 3000 V")
+            s, v = self.ocv_soc, self.ocv_v
+            for i in range(len(v) - 1):
+                if v[i + 1] < v[i]:
+                    raise ValueError(
+                        f"ocv_v falls from {v[i]:g} V at SOC {s[i]:g} to {v[i + 1]:g} V at SOC "
+                        f"{s[i + 1]:g}: "
+                        "expected an open-circuit voltage that never falls as the SOC rises "
+                        "(flat segments allowed)")
             if self.ocv_soc[0] < 0 or self.ocv_soc[-1] > 1:
                 raise ValueError("ocv_soc: expected SOC points from 0 to 1")
 

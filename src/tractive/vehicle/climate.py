@@ -106,7 +106,8 @@ class Hvac:
     max_heating_power_w, max_cooling_power_w : float
         Most heat the HVAC adds or removes [W], 0 to 50 000.
     max_electrical_power_w : float
-        Most electrical power the HVAC draws, blower included [W], 0 to 50 000.
+        Most electrical power the HVAC draws, blower included [W], 0 to 50 000, at least
+        blower_power_w (the heater or compressor gets what the blower leaves).
     ptc_efficiency : float
         Heat per electrical power of the PTC heater [-], above 0 and at most 1.
     heat_pump_carnot_fraction, cooling_carnot_fraction : float
@@ -115,7 +116,8 @@ class Hvac:
     heat_pump_min_ambient_c : float
         Below this outside temperature the heat pump stops and the PTC heater heats [°C].
     blower_power_w : float
-        Electrical power of the blower while the HVAC runs [W], 0 to 2000.
+        Electrical power of the blower while the HVAC runs [W], 0 to 2000 and at most
+        max_electrical_power_w.
     """
 
     enabled: bool = Field(default=False, strict=True)
@@ -137,6 +139,15 @@ class Hvac:
     cooling_carnot_fraction: num(gt=0.0, le=1.0) = 0.3
     heat_pump_min_ambient_c: Temperature = -15.0
     blower_power_w: num(ge=0.0, le=2000.0) = 150.0
+
+    def __post_init__(self) -> None:
+        # the electrical limit holds the heater's or compressor's power to what the blower
+        # leaves; a blower beyond it would draw more than the limit on its own
+        if self.blower_power_w > self.max_electrical_power_w:
+            raise ValueError(
+                f"blower_power_w = {self.blower_power_w:g} W above max_electrical_power_w = "
+                f"{self.max_electrical_power_w:g} W: expected blower_power_w ≤ "
+                "max_electrical_power_w (the limit is the most the HVAC draws, blower included)")
 
 
 @parameters

@@ -165,7 +165,9 @@ class Motor:
         The second drive unit's load-independent drag at the motor's shaft [N·m], 0 to 1000:
         its reduction gear's oil churning, seals and bearings, which turn with the car whether
         the second motor is powered or not (the first drive unit's are in the loss model's
-        iron term). It adds T_d·ω to the loss.
+        iron term). It adds T_d·ω to the loss. Only with a ``secondary_type`` and without an
+        efficiency map (a measured map holds all the losses: fold the second drive unit's drag
+        into it).
     """
 
     inertia_kgm2: num(ge=0.0, le=100.0) = 0.05
@@ -178,6 +180,18 @@ class Motor:
     secondary_type: Literal["none", "permanent_magnet", "induction", "wound_field"] = "none"
     secondary_share: num(gt=0.0, le=0.9) = 0.4
     secondary_drag_nm: num(ge=0.0, le=1000.0) = 0.0
+
+    def __post_init__(self) -> None:
+        if self.secondary_drag_nm > 0.0 and self.secondary_type == "none":
+            raise ValueError(
+                f"secondary_drag_nm = {self.secondary_drag_nm:g} N·m with secondary_type = "
+                "'none': expected a secondary_type for the second drive unit whose drag it is "
+                "(or secondary_drag_nm = 0)")
+        if self.secondary_drag_nm > 0.0 and self.efficiency_map is not None:
+            raise ValueError(
+                f"secondary_drag_nm = {self.secondary_drag_nm:g} N·m with an efficiency_map: "
+                "expected secondary_drag_nm = 0 (the map replaces the loss model: fold the "
+                "second drive unit's drag into the map's efficiencies)")
 
     @property
     def effective_losses(self) -> MotorLosses:

@@ -41,8 +41,10 @@ tyres' grip, a motor too weak to move it) has no consumption and no range: every
 it with :class:`CannotDriveError` (:mod:`.drivable`).
 
 Ranges use the battery's (chemical, DC) consumption, as EPA's multi-cycle test does (SAE J1634):
-the usable energy is what the battery gives; the consumption from the grid (charger losses
-included, what the label's kWh/100 mi shows) is reported next to it. Every single-cycle range
+the usable energy is what the battery gives (with the battery's temperature model on, that of
+the window the pack's starting temperature leaves, :func:`usable_energy_at_start_j`); the
+consumption from the grid (charger losses included, what the label's kWh/100 mi shows) is
+reported next to it. Every single-cycle range
 satisfies consumption × range = usable energy exactly; the EPA combined range is the weighted
 mean of two such ranges.
 """
@@ -72,6 +74,7 @@ from .label import (
     combined_range,
     cycle_range,
     epa_range,
+    usable_energy_at_start_j,
     wltp_range,
 )
 from .methods import (
@@ -115,6 +118,7 @@ __all__ = [
     "epa_range",
     "range_summary",
     "repeat_range",
+    "usable_energy_at_start_j",
     "vehicle_range",
     "wltp_range",
 ]

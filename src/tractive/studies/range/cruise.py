@@ -35,10 +35,10 @@ from ...cycles import DriveCycle
 from ...engine.simulate import simulate
 from ...errors import InputError
 from ...outputs.result import Result
-from ...units import KMH_TO_MPS, MPS_TO_KMH
+from ...units import KMH_TO_MPS, KWH_TO_J, MPS_TO_KMH
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
-from .label import range_from_consumption
+from .label import range_from_consumption, usable_energy_at_start_j
 
 __all__ = [
     "CRUISE_SPEEDS_KMH",
@@ -68,7 +68,8 @@ class CruiseRangeResult(Result):
         (lists, one value per speed; NaN at a speed the car cannot hold for the whole cruise),
         ``cruise_duration_s``, ``cruise_best_speed_kmh``, ``range_cruise_best_km``,
         ``consumption_cruise_best_battery_wh_per_km``, ``cruise_ambient_temperature_c``,
-        ``cruise_hvac``.
+        ``cruise_hvac``, ``usable_energy_kwh`` and ``usable_energy_start_kwh`` (the energy the
+        ranges divide, :func:`tractive.studies.range.label.usable_energy_at_start_j`).
     """
 
     vehicle: Vehicle
@@ -139,7 +140,9 @@ def cruise_range(
     vehicle's weather (:func:`tractive.physics.climate.with_climate` sets it; with the HVAC on
     the cabin starts at its set point: a car already warm, the steady state); the range is the
     usable energy over the cruise's battery consumption, R = E_usable/(E/d), as the single-cycle
-    ranges are (:func:`tractive.studies.range.label.range_from_consumption`). The best speed is
+    ranges are (:func:`tractive.studies.range.label.range_from_consumption`); with the battery's
+    temperature model on, the usable energy of the window the pack's starting temperature leaves
+    (:func:`tractive.studies.range.label.usable_energy_at_start_j`). The best speed is
     the minimum of E/d, bracketed by the grid and found by bounded Brent search to
     0.01 km/h (:func:`scipy.optimize.minimize_scalar`).
 
@@ -174,7 +177,7 @@ def cruise_range(
         raise InputError(f"duration_s = {duration_s!r}: expected at least 60 s")
     if car.hvac.enabled:
         car = car.with_updates({"hvac.cabin_initial_c": car.hvac.setpoint_c})
-    usable_j = car.battery.usable_energy_j
+    usable_j = usable_energy_at_start_j(car)
     per_km = [_held(car, v * KMH_TO_MPS, duration_s) for v in speeds]
     grid = np.array([math.nan if math.isinf(e) else e for e in per_km])
     if np.all(np.isnan(grid)):
@@ -197,6 +200,7 @@ def cruise_range(
     summary = {
         "vehicle": car.name,
         "usable_energy_kwh": car.battery.usable_energy_kwh,
+        "usable_energy_start_kwh": usable_j / KWH_TO_J,
         "cruise_ambient_temperature_c": car.environment.ambient_temperature_c,
         "cruise_hvac": car.hvac.enabled,
         "cruise_duration_s": float(duration_s),

@@ -1,5 +1,7 @@
 r"""Range by the labels' rules: EPA two-cycle (city and highway, the 0.7 factor, the 55/45
-combination) and WLTP, and the range on any one cycle (usable energy over consumption)."""
+combination) and WLTP, and the range on any one cycle (usable energy over consumption; the usable
+energy of a cold pack's shrunk window when the battery's temperature model is on,
+:func:`usable_energy_at_start_j`)."""
 
 from __future__ import annotations
 
@@ -14,7 +16,9 @@ from ...cycles import DriveCycle, load_cycle
 from ...engine.simulate import CycleResult, simulate
 from ...errors import InputError
 from ...outputs.result import Result
-from ...units import MILE_M, WH_TO_J
+from ...physics.climate import capacity_factor
+from ...physics.powertrain import ocv_integral
+from ...units import KWH_TO_J, MILE_M, WH_TO_J
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
 from .drivable import check_drives
@@ -30,6 +34,8 @@ __all__ = [
     "combined_range",
     "cycle_range",
     "epa_range",
+    "pack_start_temperature_c",
+    "usable_energy_at_start_j",
     "wltp_range",
 ]
 
@@ -115,7 +121,70 @@ def _consumptions(result: CycleResult) -> tuple[float, float]:
 
 
 def range_from_consumption(usable_j: float, battery_wh_per_km: float) -> float:
+    """Range [km] of *usable_j* [J] at a battery consumption [Wh/km]: R = E/c."""
     return usable_j / WH_TO_J / battery_wh_per_km
+
+
+def pack_start_temperature_c(vehicle: Vehicle) -> float:
+    """Temperature of the pack at the start of a run [°C].
+
+    ``battery_thermal.initial_temperature_c``, or the ambient temperature (a soak) when omitted;
+    the reference temperature when the battery's temperature model is off (as the engine takes
+    it)."""
+    bt = vehicle.battery_thermal
+    if not bt.enabled:
+        return bt.reference_temperature_c
+    if bt.initial_temperature_c is not None:
+        return bt.initial_temperature_c
+    return vehicle.environment.ambient_temperature_c
+
+
+def usable_energy_at_start_j(vehicle: Vehicle, soc_start: float | None = None) -> float:
+    r"""The energy the battery gives from *soc_start* down to the bottom of its usable window,
+    the window as the pack's starting temperature leaves it [J] (at open-circuit voltage).
+
+    With the battery's temperature model off the window is [SOC_min, SOC_max]. With it on the pack
+    starts at :func:`pack_start_temperature_c` T₀, and the cold shrinks the window from below to the
+    share f_Q(T₀) of its width (:func:`tractive.physics.climate.capacity_factor`), as the engine
+    does at each step:
+
+    .. math::
+
+        SOC_{lo} = SOC_{max} - (SOC_{max} - SOC_{min})\,f_Q(T_0),\qquad
+        E = E_{usable}\,\frac{\int_{SOC_{lo}}^{SOC_{start}} V_{oc}\,ds}
+                              {\int_{SOC_{min}}^{SOC_{max}} V_{oc}\,ds}
+
+    From SOC_max this is E_usable for a warm pack and, as the OCV never falls with SOC and the cut
+    is at the curve's low end, between f_Q·E_usable and E_usable for a cold one (the lecture car
+    soaked at −20 °C: f_Q = 0.9017, E = 0.9102 × 50 kWh = 45.51 kWh). The pack's warming over a
+    run (its own R·I² losses) is not counted: the closed-form ranges that divide this energy are
+    those of a pack that stays at its starting temperature.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    soc_start : float, optional
+        SOC the energy is counted from [-] (soc_max when omitted); none below SOC_lo.
+
+    Returns
+    -------
+    float
+        The energy [J], 0 to E_usable.
+    """
+    b, bt = vehicle.battery, vehicle.battery_thermal
+    top = b.soc_max if soc_start is None else soc_start
+    f_q = 1.0 if not bt.enabled else float(capacity_factor(
+        pack_start_temperature_c(vehicle), bt.capacity_activation_energy_j_per_mol,
+        bt.reference_temperature_c))
+    # (a warm pack's window exactly, not its rounding)
+    low = b.soc_min if f_q >= 1.0 else b.soc_max - (b.soc_max - b.soc_min) * f_q
+    if top <= low:
+        return 0.0
+    if low == b.soc_min and top == b.soc_max:
+        return b.usable_energy_j
+    soc_pts, volts = b.ocv_curve
+    whole = ocv_integral(b.soc_min, b.soc_max, soc_pts, volts)
+    return b.usable_energy_j * ocv_integral(low, top, soc_pts, volts) / whole
 
 
 @dataclass(frozen=True)
@@ -144,7 +213,7 @@ class RangeResult(Result):
     def series(self) -> dict[str, list[Any]]:
         """One entry per cycle: cycle, distance_m, consumption_battery_wh_per_km,
         consumption_grid_wh_per_km, range_unadjusted_km, trace_met."""
-        usable = self.vehicle.battery.usable_energy_j
+        usable = usable_energy_at_start_j(self.vehicle)
         out: dict[str, list[Any]] = {k: [] for k in (
             "cycle", "distance_m", "consumption_battery_wh_per_km", "consumption_grid_wh_per_km",
             "range_unadjusted_km", "trace_met")}
@@ -173,7 +242,7 @@ class RangeResult(Result):
                     va="center", fontsize=8)
         ax.set_xlabel("Range [km]")
         ax.set_title(f"{self.vehicle.name}: {self.method.upper()} range on "
-                     f"{self.vehicle.battery.usable_energy_kwh:g} kWh usable", fontsize=10)
+                     f"{s['usable_energy_start_kwh']:.4g} kWh usable", fontsize=10)
         ax.grid(True, axis="x", alpha=0.3)
         return ax
 
@@ -192,7 +261,10 @@ def epa_range(vehicle: Vehicle | str | os.PathLike[str] | None) -> RangeResult:
     The consumptions and fuel economies combine as 40 CFR 600.206-12(a)(3) and 600.210-12 say
     (:func:`combined_fuel_economy`); the ranges as the label's range is combined
     (:func:`combined_range`, after the secondary sources quoted in docs/range-and-road-load.md).
-    Each cycle is simulated once from the battery's initial SOC.
+    Each cycle is simulated once from the battery's initial SOC. E_usable is the energy of the
+    usable window at the pack's starting temperature (:func:`usable_energy_at_start_j`): the
+    battery's ``usable_energy_kwh``, and less for a pack that starts cold with the battery's
+    temperature model on (the window shrunk from below by f_Q).
 
     Returns
     -------
@@ -203,6 +275,8 @@ def epa_range(vehicle: Vehicle | str | os.PathLike[str] | None) -> RangeResult:
         ``fuel_economy_epa_label_mpge``, ``fuel_economy_{udds,hwfet}_label_mpge``,
         ``range_{udds,hwfet,epa_combined}_unadjusted_km``, ``range_{udds,hwfet}_label_km``,
         ``range_epa_label_km``, ``range_epa_label_mi``, ``usable_energy_kwh``,
+        ``usable_energy_start_kwh`` (E_usable: the energy the ranges divide,
+        :func:`usable_energy_at_start_j`),
         ``epa_label_factor``, ``epa_city_weight``, ``trace_met_udds``, ``trace_met_hwfet``.
         ``range_epa_combined_unadjusted_km`` is the 55/45 mean of the unadjusted ranges, so that
         ``range_epa_label_km`` = 0.7 × it.
@@ -210,7 +284,7 @@ def epa_range(vehicle: Vehicle | str | os.PathLike[str] | None) -> RangeResult:
     car = load_vehicle(vehicle)
     city = run_cycle(car, load_cycle("udds"))
     hwy = run_cycle(car, load_cycle("hwfet"))
-    usable = car.battery.usable_energy_j
+    usable = usable_energy_at_start_j(car)
     c_bat, c_grid = _consumptions(city)
     h_bat, h_grid = _consumptions(hwy)
     comb_bat = EPA_CITY_WEIGHT * c_bat + EPA_HIGHWAY_WEIGHT * h_bat
@@ -222,6 +296,7 @@ def epa_range(vehicle: Vehicle | str | os.PathLike[str] | None) -> RangeResult:
     summary = {
         "vehicle": car.name,
         "usable_energy_kwh": car.battery.usable_energy_kwh,
+        "usable_energy_start_kwh": usable / KWH_TO_J,
         "consumption_udds_battery_wh_per_km": c_bat,
         "consumption_udds_grid_wh_per_km": c_grid,
         "consumption_hwfet_battery_wh_per_km": h_bat,
@@ -265,7 +340,9 @@ def cycle_range(vehicle: Vehicle | str | os.PathLike[str] | None,
     Returns
     -------
     RangeResult
-        ``summary`` keys: ``cycle``, ``usable_energy_kwh``, ``consumption_battery_wh_per_km``,
+        ``summary`` keys: ``cycle``, ``usable_energy_kwh``, ``usable_energy_start_kwh``
+        (E_usable: the energy divided, :func:`usable_energy_at_start_j`),
+        ``consumption_battery_wh_per_km``,
         ``consumption_grid_wh_per_km``, ``range_km``, ``trace_met``.
 
     Raises
@@ -279,13 +356,15 @@ def cycle_range(vehicle: Vehicle | str | os.PathLike[str] | None,
     cyc = cycle if isinstance(cycle, DriveCycle) else load_cycle(cycle)
     res = run_cycle(car, cyc)
     bat, grid = _consumptions(res)
+    usable = usable_energy_at_start_j(car)
     summary = {
         "vehicle": car.name,
         "cycle": cyc.name,
         "usable_energy_kwh": car.battery.usable_energy_kwh,
+        "usable_energy_start_kwh": usable / KWH_TO_J,
         "consumption_battery_wh_per_km": bat,
         "consumption_grid_wh_per_km": grid,
-        "range_km": range_from_consumption(car.battery.usable_energy_j, bat),
+        "range_km": range_from_consumption(usable, bat),
         "trace_met": res.summary["trace_met"],
     }
     return RangeResult(car, "cycle", summary, {cyc.name: res})
@@ -299,6 +378,7 @@ def wltp_range(vehicle: Vehicle | str | os.PathLike[str] | None) -> RangeResult:
     RangeResult
         ``summary`` keys: ``consumption_wltp_battery_wh_per_km``,
         ``consumption_wltp_grid_wh_per_km``, ``range_wltp_km``, ``usable_energy_kwh``,
+        ``usable_energy_start_kwh``,
         ``trace_met_wltp``.
     """
     one = cycle_range(vehicle, "wltc_class3b")
@@ -306,6 +386,7 @@ def wltp_range(vehicle: Vehicle | str | os.PathLike[str] | None) -> RangeResult:
     summary = {
         "vehicle": s["vehicle"],
         "usable_energy_kwh": s["usable_energy_kwh"],
+        "usable_energy_start_kwh": s["usable_energy_start_kwh"],
         "consumption_wltp_battery_wh_per_km": s["consumption_battery_wh_per_km"],
         "consumption_wltp_grid_wh_per_km": s["consumption_grid_wh_per_km"],
         "range_wltp_km": s["range_km"],

@@ -18,7 +18,7 @@ from ...units import WH_TO_J
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
 from .drivable import check_drives
-from .label import range_from_consumption, run_cycle
+from .label import range_from_consumption, run_cycle, usable_energy_at_start_j
 
 __all__ = [
     "MAX_REPEATS",
@@ -46,9 +46,11 @@ class RepeatRangeResult(Result):
     time_s : float
         Time at that point [s].
     summary : dict
-        ``range_repeat_km``, ``range_repeat_simple_km`` (E_usable over the first cycle's
+        ``range_repeat_km``, ``range_repeat_simple_km`` (the energy of the window from the start
+        SOC, its bottom at the pack's starting temperature,
+        :func:`~tractive.studies.range.label.usable_energy_at_start_j`, over the first cycle's
         consumption), ``range_repeat_difference_percent``, ``consumption_repeat_battery_wh_per_km``
-        (E_usable / range), ``consumption_repeat_grid_wh_per_km``, ``repeat_cycle``,
+        (the energy spent / range), ``consumption_repeat_grid_wh_per_km``, ``repeat_cycle``,
         ``repeat_cycles_driven`` (fractional), ``soc_start``, ``soc_end``, ``trace_met``,
         ``usable_energy_kwh``, ``repeat_soc_at_cycle_end`` (list),
         ``repeat_distance_at_cycle_end_km`` (list).
@@ -114,8 +116,10 @@ def repeat_range(
     driven at the end of the step in which the SOC reaches soc_min (the engine limits that step's
     power to the energy left, so however coarse the cycle's steps, the last one counts only the
     distance that energy drives the car). It differs from the simple
-    division E_usable / c_first-cycle by the change of the battery's I²R losses as its voltage
-    falls with SOC (and by where in the last cycle the window ends).
+    division E_window / c_first-cycle (E_window: the window's energy from the start SOC,
+    :func:`~tractive.studies.range.label.usable_energy_at_start_j`) by the change of the
+    battery's I²R losses as its voltage falls with SOC (and by where in the last cycle the
+    window ends; with the weather, by the pack's warming and the climate control's warm-up).
 
     Parameters
     ----------
@@ -151,12 +155,12 @@ def repeat_range(
             and s1["energy_hvac_j"] + s1["energy_battery_heater_j"] > 0.0):
         check_drives(s1, car.name, one)
     b = car.battery
-    usable = b.usable_energy_j
     start_soc = b.start_soc
-    # the window left from the start SOC, as energy (the OCV-weighted share of the window)
-    share = _window_share(car, start_soc)
+    # the window left from the start SOC, as energy (the OCV-weighted share of the window, its
+    # bottom where the pack's starting temperature puts it)
+    window_j = usable_energy_at_start_j(car, start_soc)
     per_cycle = first.summary["energy_battery_j"]
-    estimate = usable * share / per_cycle
+    estimate = window_j / per_cycle
     if not math.isfinite(estimate) or estimate * 1.25 + 1 > max_repeats:
         raise InputError(
             f"{one.name}: about {estimate:.0f} repetitions would be needed, more than "
@@ -192,10 +196,9 @@ def repeat_range(
         k = int(below[0])
         range_m = float(driven[k])
         time_at = float(t[k])
-        spent = usable * share
+        spent = window_j
         soc_end = b.soc_min
-    simple_km = range_from_consumption(usable * share,
-                                       first.summary["consumption_battery_wh_per_km"])
+    simple_km = range_from_consumption(window_j, first.summary["consumption_battery_wh_per_km"])
     range_km = range_m / 1000.0
     # a car whose battery is spent before it moves (a tiny cold pack feeding the heater) has
     # driven 0 km: its consumption per km is not defined (NaN: null in the JSON)
@@ -234,12 +237,3 @@ def _followed(miss: np.ndarray, k: int, weather: bool) -> bool:
         return steps.size == 0
     return bool(steps[-1] == k and steps.size == k - steps[0] + 1)
 
-
-def _window_share(car: Vehicle, soc_start: float) -> float:
-    """Share of the usable energy between soc_min and *soc_start* (1 from soc_max) [-]."""
-    from ...physics.powertrain import ocv_integral
-
-    b = car.battery
-    soc_pts, volts = b.ocv_curve
-    whole = ocv_integral(b.soc_min, b.soc_max, soc_pts, volts)
-    return float(ocv_integral(b.soc_min, soc_start, soc_pts, volts) / whole)

@@ -10,6 +10,7 @@ from typing import Any
 from ...cycles import DriveCycle, load_cycle
 from ...errors import InputError
 from ...outputs.result import Result
+from ...vehicle.climate import STANDARD_AMBIENT_C
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
 from .repeat import RepeatRangeResult, repeat_range
@@ -39,7 +40,9 @@ class AmbientRangeResult(Result):
         ``ambient_temperatures_c``, ``ambient_cycle``, ``range_ambient_hvac_off_km``,
         ``range_ambient_hvac_on_km``, ``consumption_ambient_hvac_off_battery_wh_per_km``,
         ``consumption_ambient_hvac_on_battery_wh_per_km`` (lists, one value per temperature) and
-        ``range_ambient_reference_km`` (the standard test: 23 °C, the weather model off).
+        ``range_ambient_reference_km`` (the standard test: the repeat range at 23 °C, the air
+        density as at the study's temperatures, the climate control and the battery's
+        temperature model off).
     """
 
     vehicle: Vehicle
@@ -104,6 +107,12 @@ def ambient_range(
         Outside temperatures [°C], each from −50 to 60 (−20 to 40 °C by default).
     keep_density : bool, optional
         Keep the vehicle's air density rather than the ideal-gas law's at each temperature.
+
+    The reference, ``range_ambient_reference_km``, is the standard test's repeat range: the car
+    at :data:`~tractive.vehicle.climate.STANDARD_AMBIENT_C` (23 °C, the air density of the
+    ideal-gas law there unless *keep_density*), whatever the vehicle's own ambient temperature,
+    with the climate control off and the battery's temperature model off (the pack at its
+    reference temperature, the whole window usable).
     """
     from ...physics.climate import with_climate
 
@@ -118,8 +127,11 @@ def ambient_range(
             ranges[on].append(repeat_range(
                 with_climate(car, t, on, keep_density=keep_density,
                              option="temperatures_c"), one))
-    reference = repeat_range(with_climate(car, hvac=False).with_updates(
-        {"battery_thermal.enabled": False}), one)
+    # the standard test: the car at 23 °C (its air density as at every temperature above), the
+    # climate control off and the pack at its reference temperature (its model off)
+    reference = repeat_range(with_climate(
+        car, STANDARD_AMBIENT_C, False, keep_density=keep_density,
+        option="temperatures_c").with_updates({"battery_thermal.enabled": False}), one)
     summary = {
         "vehicle": car.name,
         "usable_energy_kwh": car.battery.usable_energy_kwh,

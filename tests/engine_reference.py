@@ -52,6 +52,7 @@ from tractive.physics.climate import (
     resistance_factor,
 )
 from tractive.physics.drivetrain import (
+    TOP_SPEED_ROUNDING,
     max_motor_torque,
     motor_torque_from_tractive_force,
     reflected_inertia,
@@ -198,8 +199,8 @@ class Car:
         self.w_max = mot.max_speed_rpm * RPM_TO_RADPS     # (the loss model's ω_max)
         # the top speed at the motor: its own limit, or the speed limiter's when lower
         v_lim = dt.max_vehicle_speed_kmh
-        self.w_top = (self.w_max if v_lim is None else min(
-            self.w_max, self.gear / self.r * v_lim * KMH_TO_MPS)) * (1.0 + 1e-12)
+        self.w_top = self.w_max if v_lim is None else min(
+            self.w_max, self.gear / self.r * v_lim * KMH_TO_MPS)
         self.mot = mot
         self.res_ref, self.soc_lo, self.chg_max = self.res, self.soc_min, self.p_chg_max
         hv, bt, env = c.hvac, c.battery_thermal, c.environment
@@ -521,7 +522,7 @@ def reference_run(vehicle: Vehicle, cycle: DriveCycle, *, model: str = "backward
         else:
             err, stopped, v_des = 0.0, False, float(target[j + 1])
         # beyond the top speed the demand is the top speed (a descent brakes to hold it)
-        capped = car.motor_speed(v_des) > car.w_top
+        capped = car.motor_speed(v_des) > car.w_top * (1.0 + TOP_SPEED_ROUNDING)
         if capped:
             v_des = car.w_top / (car.gear / car.r)
 

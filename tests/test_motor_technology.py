@@ -119,9 +119,9 @@ def test_a_second_drive_units_drag_adds_its_torque_times_the_speed():
 
     for t in (0.0, 150.0, -80.0):
         assert loss(m1, t, 1000.0) - loss(m0, t, 1000.0) == pytest.approx(400.0, rel=1e-12)
-    # without a second motor the key does nothing
-    one = Vehicle().with_updates({"motor.secondary_drag_nm": 0.4})
-    assert one.motor.effective_losses == Vehicle().motor.losses
+    # without a second motor the key has nothing to act on: refused, not ignored
+    with pytest.raises(InputError, match="secondary_drag_nm"):
+        Vehicle().with_updates({"motor.secondary_drag_nm": 0.4})
     # the engine: over a cycle, the drag's energy is T_d·∫ω dt at the motor (backward model,
     # same torques): compare with the series of the run without it
     a = tractive.simulate(base, "hwfet", model="backward")

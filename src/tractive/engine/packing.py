@@ -125,12 +125,10 @@ def param_rows(values: Mapping[str, Any], structure: Vehicle) -> np.ndarray:
     rows["wheel_radius_m"], rows["gear_ratio"], rows["gear_efficiency"] = radius, gear, eta
     rows["peak_torque_nm"] = col("motor.peak_torque_nm")
     rows["peak_power_w"] = col("motor.peak_power_w")
-    # the motor's speed limit, and the electronic road-speed limit at the motor when given (with
-    # a margin of 1e-12: a car asked for exactly its top speed holds it, the rounding of v·G/r
-    # notwithstanding)
+    # the motor's speed limit, and the electronic road-speed limit at the motor when given
     rows["max_speed_radps"] = np.fmin(col("motor.max_speed_rpm") * RPM_TO_RADPS,
                                       gear / radius * col("drivetrain.max_vehicle_speed_kmh")
-                                      * KMH_TO_MPS) * (1.0 + 1e-12)
+                                      * KMH_TO_MPS)
     # the loss model's coefficients k_c, k_i, k_w, C
     # (tractive.physics.powertrain.loss_coefficients), the motor technology and a second motor
     # folded in (Motor.effective_losses)

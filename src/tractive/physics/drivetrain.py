@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from .values import as_float
 
 __all__ = [
+    "TOP_SPEED_ROUNDING",
     "clip_motor_torque",
     "equivalent_mass",
     "max_motor_torque",
@@ -31,6 +32,10 @@ __all__ = [
     "wheel_torque",
     "wheel_torque_from_motor_torque",
 ]
+
+#: ω_max counts to within this share (the rounding of ω = v·G/r at the top speed: a car held at
+#: exactly its top speed still has its torque; the engine's kernels use the same 1e-12, SLACK)
+TOP_SPEED_ROUNDING = 1e-12
 
 Array = NDArray[np.float64]
 
@@ -169,7 +174,7 @@ def max_motor_torque(
         T_{max}(\omega) = \begin{cases}
             \min\left(T_{peak},\ P_{peak}/\lvert\omega\rvert\right) &
                 \lvert\omega\rvert \le \omega_{max}\\
-            0 & \lvert\omega\rvert > \omega_{max}
+            0 & \lvert\omega\rvert > \omega_{max}\ (\text{to within } 10^{-12})
         \end{cases}
 
     constant torque up to the base speed ω_b = P_peak/T_peak, constant power above it, nothing
@@ -198,7 +203,8 @@ def max_motor_torque(
     with np.errstate(divide="ignore", over="ignore"):
         power_limited = np.where(w > 0.0, p_peak / np.where(w > 0.0, w, 1.0), np.inf)
     limit = np.minimum(t_peak, power_limited)
-    return np.where(w <= as_float(max_speed_radps), limit, 0.0)
+    return np.where(w <= as_float(max_speed_radps) * (1.0 + TOP_SPEED_ROUNDING), limit, 0.0)
+
 
 
 def clip_motor_torque(

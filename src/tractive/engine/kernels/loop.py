@@ -254,7 +254,7 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
             chg_max = min(p_chg_max, p.charge_rate_w * c_factor)
         # the driver's demand
         err, stopped, v_des, integ = driver_demand(forward, target, j, v, d, kp, ki, integ)
-        capped = gear_over_r * v_des > p.max_speed_radps    # beyond the top speed: held at it
+        capped = gear_over_r * v_des > p.max_speed_radps * (1.0 + SLACK)   # held at the top
         v_des = p.max_speed_radps / gear_over_r if capped else v_des
 
         # the battery at the start of the step: V_oc(SOC), and on the trace within the table's

@@ -75,8 +75,9 @@ def model_loss(torque, aw, p):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def envelope(aw, p):
-    """T_max(ω) [N·m] (:func:`tractive.physics.drivetrain.max_motor_torque`)."""
-    if aw > p.max_speed_radps:
+    """T_max(ω) [N·m] (:func:`tractive.physics.drivetrain.max_motor_torque`): up to ω_max
+    within the rounding of v·G/r (SLACK), so that a car held at its top speed has its torque."""
+    if aw > p.max_speed_radps * (1.0 + SLACK):   # (ω_max itself, to rounding)
         return 0.0
     if aw * p.peak_torque_nm > p.peak_power_w:
         return p.peak_power_w / aw

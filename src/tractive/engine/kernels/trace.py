@@ -125,7 +125,7 @@ def trace_step(j, dt, target, p, mspd, mtrq, meff, mgen, tab, gear_over_r, k_dri
     lim = mu * p.mass_kg * p.gravity_mps2 * cos_t - p.rotating_mass_kg * accel
     ok_brake = not -f_total > lim * (1.0 + SLACK)
     ok = standing | (ok_drive if f_total > 0.0 else (ok_brake if f_total < 0.0 else True))
-    ok = ok & (gear_over_r * v_des <= p.max_speed_radps)    # (above: the loop holds the top)
+    ok = ok & (gear_over_r * v_des <= p.max_speed_radps * (1.0 + SLACK))   # (the loop's cap)
     if standing:
         loss_motor = 0.0
     elif use_map:

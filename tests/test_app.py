@@ -18,7 +18,7 @@ from tractive.app import SCRIPT
 from tractive.app.widgets import SLIDERS, slider_values, vehicle_updates
 from tractive.studies.range import cycle_range, epa_range
 from tractive.units import KMH_TO_MPS
-from tractive.vehicle.params import vehicle_from_dict
+from tractive.vehicle.derive import resolve
 
 if importlib.util.find_spec("streamlit") is None:  # pragma: no cover - CI installs the extra
     pytest.skip("Streamlit is not installed", allow_module_level=True)
@@ -167,7 +167,8 @@ def test_an_uploaded_vehicle_file_sets_every_widget_and_number():
     at = _app()
     at.file_uploader(key="vehicle_file").set_value(("suv.toml", SUV_TOML, "text/plain")).run()
     assert not at.exception, at.exception
-    suv = vehicle_from_dict(__import__("tomllib").loads(SUV_TOML.decode()), source="suv.toml")
+    # resolved as the CLI resolves a file: what it omits is derived
+    suv = resolve(__import__("tomllib").loads(SUV_TOML.decode()), source="suv.toml").vehicle
     assert any("My e-SUV" in s.value for s in at.success)
     values = sliders(at)
     assert values == slider_values(suv)

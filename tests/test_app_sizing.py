@@ -61,7 +61,7 @@ def test_sizing_tab_bad_and_impossible_targets_give_one_message():
     assert [e.value for e in at.error] == [
         "error: 0–100 km/h = 'fast': expected a number (or nothing: no such target)"]
     at = _tab(size_start="70", size_accel="", size_top="", size_range="")
-    assert len(at.error) == 1 and "--start-grade-percent 70" in at.error[0].value
+    assert len(at.error) == 1 and "Start grade at least [%] = 70" in at.error[0].value
     assert not at.metric
 
 

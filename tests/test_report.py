@@ -72,7 +72,8 @@ def test_report_cruise_is_the_studys(report):
     mild, cold = data["range_cruise"]
     car = tractive.load_vehicle("renault_zoe_ze50_2022")
     for got, temp in ((mild, 20.0), (cold, 0.0)):
-        want = cruise_range(with_climate(car, temp, True)).summary
+        # the preset gives its air density: kept, as `tractive range --method cruise` keeps it
+        want = cruise_range(with_climate(car, temp, True, keep_density=True)).summary
         assert got["cruise_best_speed_kmh"] == pytest.approx(want["cruise_best_speed_kmh"],
                                                              rel=1e-12)
         assert got["range_cruise_km"] == pytest.approx(want["range_cruise_km"], rel=1e-12)

@@ -180,10 +180,11 @@ with st.sidebar:
             car, target_mps=DEFAULT_TARGET_KMH * KMH_TO_MPS).summary["motor_torque_nm"])
     except InputError:   # no constant torque gets there: the envelope's, and the tab says why
         default_torque = float(max_constant_torque(car, DEFAULT_TARGET_KMH * KMH_TO_MPS))
-    default_torque = max(5.0, default_torque)
+    lowest = min(5.0, default_torque) if default_torque > 0.0 else 5.0
+    default_torque = max(lowest, default_torque)
     if st.session_state.get("torque") is None:
         st.session_state["torque"] = default_torque
-    torque = st.slider("Motor torque T_M [N·m] (constant, for the dynamic equation)", 5.0,
+    torque = st.slider("Motor torque T_M [N·m] (constant, for the dynamic equation)", lowest,
                        max(2000.0, default_torque), step=5.0, format="%.1f", key="torque")
     st.caption(f"Default {default_torque:.4g} N·m: the largest constant torque the motor, the "
                f"battery and the tyres hold from rest to {DEFAULT_TARGET_KMH:g} km/h (tractive "

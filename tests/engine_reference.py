@@ -48,6 +48,7 @@ from tractive.physics.climate import (
     cooling_cop,
     first_order_step,
     heating_cop,
+    hot_power_factor,
     hvac_step,
     resistance_factor,
 )
@@ -190,6 +191,7 @@ class Car:
         self.fade_full, self.fade_zero = c.regen.fade_full_speed_mps, c.regen.fade_zero_speed_mps
         self.aux = c.auxiliary.power_w
         self.p_dis, self.p_chg_max = b.max_discharge_power_w, b.max_charge_power_w
+        self.p_dis_now = self.p_dis                  # (less where a hot pack is derated)
         self.soc_min, self.soc_max = b.soc_min, b.soc_max
         self.soc0 = b.start_soc if initial_soc is None else float(initial_soc)
         self.res = b.resistance_ohm
@@ -238,8 +240,10 @@ class Car:
             share = _f(capacity_factor(t_pack, bt.capacity_activation_energy_j_per_mol, ref))
             self.soc_lo = self.soc_max - (self.soc_max - self.soc_min) * share
             rate = bt.max_charge_c_rate * self.vehicle.battery.usable_energy_kwh * 1000.0
-            self.chg_max = min(self.p_chg_max, rate * _f(charge_power_factor(
-                t_pack, bt.charge_zero_c, bt.charge_full_c)))
+            hot = _f(hot_power_factor(t_pack, bt.derate_start_c, bt.max_temperature_c))
+            self.chg_max = min(self.p_chg_max, rate * min(_f(charge_power_factor(
+                t_pack, bt.charge_zero_c, bt.charge_full_c)), hot))
+            self.p_dis_now = self.p_dis * hot        # a hot pack's derating
             p_heater = _f(battery_heater_power(t_pack, self.ambient, bt.heater_setpoint_c,
                                                bt.heater_power_w, bt.conductance_to_ambient_w_per_k,
                                                bt.heat_capacity_j_per_k, d))
@@ -369,7 +373,7 @@ class Car:
             p_soc = q / d * self.window_energy(self.soc_lo, soc) - r * i_dis**2
         i_chg = max(self.soc_max - soc, 0.0) * q / d
         p_chg = min(self.chg_max, q / d * self.window_energy(soc, self.soc_max) + r * i_chg**2)
-        return min(self.p_dis, transfer, p_soc), p_chg, p_soc
+        return min(self.p_dis_now, transfer, p_soc), p_chg, p_soc
 
     def cell_step(self, p_bus: float, soc: float, d: float) -> tuple[float, float]:
         """(current [A], SOC at the end) for a terminal power *p_bus* over d seconds: the root
@@ -585,8 +589,11 @@ def reference_run(vehicle: Vehicle, cycle: DriveCycle, *, model: str = "backward
             full = torque * w * frac
             # (the most of it within [−P_charge, P_avail]: too much regeneration always has a
             # root, since without torque the bus draws ≥ 0; too little, only if the idle bus fits)
-            bound = -p_chg if p_bus < -p_chg else p_avail
-            if bound == p_avail and bus(0.0) > p_avail:
+            # which bound it passed, by name: with P_charge = P_avail = 0 (a hot pack's, or a
+            # cold empty one's) the two have the same value
+            over = p_bus < -p_chg
+            bound = -p_chg if over else p_avail
+            if not over and bus(0.0) > p_avail:
                 scale = 0.0
             else:
                 scale = _root(lambda k, t=torque, b=bound: bus(t * k) - b, 0.0, 1.0)

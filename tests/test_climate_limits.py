@@ -227,3 +227,22 @@ def test_the_ambient_reference_is_the_car_at_23_c_whatever_its_own_weather():
     # keep_density: the car's own density, still 23 °C and the weather off
     kept = ambient_range(cold, "udds", (-10.0,), keep_density=True).summary
     assert kept["range_ambient_reference_km"] == at_own.summary["range_repeat_km"]
+
+
+
+def test_the_hot_derating_factor_and_the_repeat_range_that_cannot_be_driven():
+    """f_h = 1 up to 45 °C, (60 − T)/15 between, 0 from 60 °C; a passive pack (no conductance)
+    that heats to 60 °C before its window is spent has no range to its window's end, said."""
+    import tractive
+    from tractive.physics.climate import hot_power_factor, with_climate
+    from tractive.studies.range import repeat_range
+
+    assert list(hot_power_factor([20.0, 45.0, 52.5, 60.0, 70.0], 45.0, 60.0)) == [
+        1.0, 1.0, 0.5, 0.0, 0.0]
+    car = with_climate(tractive.load_vehicle(None), 35.0, False).with_updates({
+        "battery.usable_energy_kwh": 10.0, "battery_thermal.heat_capacity_j_per_k": 30000.0,
+        "battery_thermal.conductance_to_ambient_w_per_k": 0.0})
+    with pytest.raises(tractive.InputError, match=r"derated .* before its window is spent"):
+        repeat_range(car, "us06")
+    with pytest.raises(tractive.InputError, match="derate_start_c = 60 not below"):
+        tractive.load_vehicle(None).with_updates({"battery_thermal.derate_start_c": 60.0})

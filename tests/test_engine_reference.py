@@ -352,6 +352,13 @@ CASES = {
             "battery.internal_resistance_ohm": 0.1,
             "battery_thermal.heater_power_w": 2000.0, "battery_thermal.heat_capacity_j_per_k":
             5000.0, "battery_thermal.conductance_to_ambient_w_per_k": 2.0}), _udds_twice),
+    # a small passive pack on US06 at 35 °C: it heats past 45 °C within a minute and its power
+    # is derated to none at 60 °C (the BMS's f_h), where it would have driven on hotter
+    "hot_pack_derated": (
+        with_climate(LECTURE, 35.0, False).with_updates({
+            "battery.usable_energy_kwh": 10.0, "battery_thermal.heat_capacity_j_per_k": 3000.0,
+            "battery_thermal.conductance_to_ambient_w_per_k": 0.0}),
+        lambda: head(tractive.load_cycle("us06"), 300)),
     # 10 m/s held on a 45° descent on ice with heavy wheels: spinning the wheels up takes more
     # than the tyres' grip, so there is none left to brake with (the car coasts, nothing drives)
     "icy_descent_no_grip": (
@@ -476,6 +483,20 @@ def test_hill_grade_is_looked_up_by_position(runs, model):
     rise = np.interp(s["distance_m"], cycle.distance_m, cycle.elevation_m)
     g = car.environment.gravity_mps2
     assert s["energy_grade_j"] == pytest.approx(car.mass_kg * g * rise, rel=1e-9, abs=1e-3)
+
+
+@pytest.mark.parametrize("model", ["backward", "forward"])
+def test_a_hot_pack_is_derated_to_none_at_its_highest_temperature(runs, model):
+    """f_h(T) = (60 − T)/(60 − 45) between 45 and 60 °C: each step's terminal power (less the
+    HVAC and heater, off here) is at most P_dis·f_h(T at the step's start), so the pack stops
+    giving power at 60 °C and cannot heat much beyond (one step's R·I² at most)."""
+    car, _cycle, ours, _ref = runs("hot_pack_derated", model)
+    temp = _series(ours, "temperature_battery_c")
+    assert temp.max() > 59.0 and temp.max() < 61.0
+    share = np.clip((60.0 - temp[:-1]) / 15.0, 0.0, 1.0)
+    bus = _series(ours, "power_battery_terminal_w")[1:]
+    assert np.all(bus <= car.battery.max_discharge_power_w * share * (1 + 1e-9) + 1e-6)
+    assert ours.summary["limited_by_battery_steps"] > 50 and not ours.summary["trace_met"]
 
 
 @pytest.mark.parametrize("model", ["backward", "forward"])
@@ -645,9 +666,12 @@ def vehicles(draw):
     f0, f1 = sorted(draw(st.lists(st.floats(0.0, 6.0), min_size=2, max_size=2)))
     u["regen.fade_zero_speed_mps"], u["regen.fade_full_speed_mps"] = f0, f1
     if draw(st.booleans()):
-        u.update({"road_load.a_n": draw(st.floats(0.0, 500.0)),
-                  "road_load.b_n_per_mps": draw(st.floats(-2.0, 5.0)),
-                  "road_load.c_n_per_mps2": draw(st.floats(0.1, 1.0))})
+        a, c = draw(st.floats(0.0, 500.0)), draw(st.floats(0.1, 1.0))
+        # b ≥ −2√(a·c): the road load a + b·v + c·v² never negative (the vehicle refuses that)
+        u.update({"road_load.a_n": a,
+                  "road_load.b_n_per_mps": draw(st.floats(max(-2.0, -1.99 * (a * c) ** 0.5),
+                                                          5.0)),
+                  "road_load.c_n_per_mps2": c})
     return LECTURE.with_updates(u)
 
 

@@ -241,6 +241,8 @@ def _weather_rows(rows: np.ndarray, col: Any, structure: Vehicle) -> None:
     rows["charge_full_c"] = col("battery_thermal.charge_full_c")
     rows["charge_rate_w"] = (col("battery_thermal.max_charge_c_rate")
                              * col("battery.usable_energy_kwh") * 1000.0)
+    rows["hot_derate_c"] = col("battery_thermal.derate_start_c")
+    rows["hot_max_c"] = col("battery_thermal.max_temperature_c")
 
 
 def _vehicle_row(c: Vehicle) -> np.ndarray:

@@ -266,6 +266,17 @@ def charge_power_factor(temperature_c: ArrayLike, zero_c: ArrayLike,
     return np.clip((t - z) / (f - z), 0.0, 1.0)
 
 
+def hot_power_factor(temperature_c: ArrayLike, derate_start_c: ArrayLike,
+                     max_c: ArrayLike) -> Array:
+    r"""Share of its power a hot pack gives or takes [-]: 1 up to T_derate, 0 from T_max, linear
+    in between (the battery management's derating that keeps the cells below T_max).
+
+    .. math:: f_h(T) = \min\bigl(1,\ \max\bigl(0,\ (T_{max} - T)/(T_{max} - T_{derate})\bigr)\bigr)
+    """
+    t, a, z = _a(temperature_c), _a(derate_start_c), _a(max_c)
+    return np.clip((z - t) / (z - a), 0.0, 1.0)
+
+
 def battery_heater_power(temperature_c: ArrayLike, ambient_c: ArrayLike,
                          setpoint_c: ArrayLike, heater_power_w: ArrayLike,
                          conductance_w_per_k: ArrayLike, capacity_j_per_k: ArrayLike,

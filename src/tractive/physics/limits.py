@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, require
 from ..units import RPM_TO_RADPS
+from .climate import hot_power_factor
 from .drivetrain import max_motor_torque
 from .powertrain import (
     CONSTANT_LOSS_W_PER_NM,
@@ -111,6 +112,11 @@ class WheelForceBounds:
                            if r > 0 else math.inf)
         if bat.start_soc <= bat.soc_min:    # the window's bottom: no traction power (P_SOC = 0)
             self.p_avail = 0.0
+        bt = vehicle.battery_thermal
+        if bt.enabled:                       # a hot pack at the start is derated (f_h)
+            t0 = (vehicle.environment.ambient_temperature_c if bt.initial_temperature_c is None
+                  else bt.initial_temperature_c)
+            self.p_avail *= float(hot_power_factor(t0, bt.derate_start_c, bt.max_temperature_c))
         self.aux = vehicle.auxiliary.power_w
         # does the battery ever bind? (bus power along the envelope, on a fine speed grid)
         w = np.linspace(0.0, mot.max_speed_radps, 2001)

@@ -208,6 +208,12 @@ class BatteryThermal:
         The full charge power of a warm pack, as a rate of its usable energy [1/h], above 0 and
         at most 20 (2: 100 kW for 50 kWh); the charge power is at most
         f_c(T_b)·rate·E_usable (and ``battery.max_charge_power_w``).
+    derate_start_c, max_temperature_c : float
+        A hot pack's power, discharge and charge, is derated linearly from full at
+        derate_start_c to none at max_temperature_c [°C] (45 and 60 °C: the management system
+        keeps the cells within their safe range, about −20 to 60 °C, best below 45 °C;
+        Automotive World, "Temperature remains a key challenge for battery-electric CVs",
+        2023): a pack that would heat beyond it stops giving power, it does not drive on.
     """
 
     enabled: bool = Field(default=False, strict=True)
@@ -222,10 +228,18 @@ class BatteryThermal:
     charge_zero_c: Temperature = -20.0
     charge_full_c: Temperature = 10.0
     max_charge_c_rate: num(gt=0.0, le=20.0) = 2.0
+    derate_start_c: Temperature = 45.0
+    max_temperature_c: Temperature = 60.0
 
     def __post_init__(self) -> None:
         if self.charge_zero_c >= self.charge_full_c:
             raise ValueError(
                 f"charge_zero_c = {self.charge_zero_c:g} not below charge_full_c = "
                 f"{self.charge_full_c:g}: expected zero < full"
+            )
+        if self.derate_start_c >= self.max_temperature_c:
+            raise ValueError(
+                f"derate_start_c = {self.derate_start_c:g} not below max_temperature_c = "
+                f"{self.max_temperature_c:g}: expected the derating to start below the pack's "
+                "highest temperature"
             )

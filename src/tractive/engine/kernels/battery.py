@@ -61,10 +61,11 @@ def heat_to_reach(t, ta, target, gains, ua, c, d):
 def weather_at_step(d, t_cab, t_bat, p):
     """The weather's part of a step, from the cabin's and the pack's temperatures at its start:
     (HVAC heat to the cabin [W], HVAC electrical power [W], pack heater power [W],
-    R/R_ref [-], usable share of the SOC window [-], charge-power share [-])
+    R/R_ref [-], usable share of the SOC window [-], charge-power share [-], discharge-power
+    share [-]: a hot pack's derating, f_h, in the charge share too)
     (:mod:`tractive.physics.climate`)."""
     q_cab = p_hvac = p_heater = 0.0
-    r_factor = q_factor = c_factor = 1.0
+    r_factor = q_factor = c_factor = h_factor = 1.0
     if p.hvac_on > 0.0:
         need = heat_to_reach(t_cab, p.ambient_c, p.cabin_setpoint_c, p.cabin_gains_w,
                              p.cabin_conductance_w_per_k, p.cabin_capacity_j_per_k, d)
@@ -79,11 +80,13 @@ def weather_at_step(d, t_cab, t_bat, p):
         q_factor = min(1.0, math.exp(-p.battery_eq_over_r_k * inv))
         c_factor = min(max((t_bat - p.charge_zero_c) / (p.charge_full_c - p.charge_zero_c),
                            0.0), 1.0)
+        h_factor = min(max((p.hot_max_c - t_bat) / (p.hot_max_c - p.hot_derate_c), 0.0), 1.0)
+        c_factor = min(c_factor, h_factor)
         if p.battery_heater_w > 0.0:
             need = heat_to_reach(t_bat, p.ambient_c, p.battery_heater_setpoint_c, 0.0,
                                  p.battery_conductance_w_per_k, p.battery_capacity_j_per_k, d)
             p_heater = min(max(need, 0.0), p.battery_heater_w)
-    return q_cab, p_hvac, p_heater, r_factor, q_factor, c_factor
+    return q_cab, p_hvac, p_heater, r_factor, q_factor, c_factor, h_factor
 
 
 # --- the loop -------------------------------------------------------------------------------

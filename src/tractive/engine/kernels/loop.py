@@ -85,8 +85,8 @@ cabin's temperature T_c and the pack's T_b: the HVAC's heat Q (what brings the c
 point within the step, within its limits) and electrical power P_HVAC = P_blower + Q/COP; the
 pack heater's power; the pack's resistance R·exp[E_R/𝓡(1/T_b − 1/T_ref)], which replaces R in
 everything above, the usable share f_Q(T_b) of the SOC window (its bottom rises to
-SOC_max − (SOC_max − SOC_min)·f_Q, which replaces SOC_min in P_SOC) and the charge power
-(at most its share f_c of a rate of the usable energy).
+SOC_max − (SOC_max − SOC_min)·f_Q, which replaces SOC_min in P_SOC), the charge power (at most
+its share f_c of a rate of the usable energy) and, hot, both powers' share f_h (none at T_max).
 The HVAC and the heater are fed first: P_avail and P_charge shift by what they draw, so the
 terminal power is the drive's and the auxiliaries' plus theirs (what the pack cannot give, they
 do not get). After the step the cabin and the pack move by the exact solution of
@@ -235,9 +235,8 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
     n_motor = n_batt = n_trac = n_brake = 0.0
     thermal = p.thermal_on > 0.0
     t_cab, t_bat = p.cabin_initial_c, p.battery_initial_c
-    soc_lo, e_lo, chg_max = soc_min, e_min, p_chg_max
-    q_cab = p_hvac = p_heater = p_load = 0.0
-    e_hvac = e_heater = e_hvac_unserved = 0.0
+    soc_lo, e_lo, chg_max, dis_max = soc_min, e_min, p_chg_max, p_dis
+    q_cab = p_hvac = p_heater = p_load = e_hvac = e_heater = e_hvac_unserved = 0.0
     shortcut = table and j0 < m     # (off with no step left after a cycle in the lockstep)
     v_lo, r_hi, p_clear = clear_constants(cs, slope, icept, res, inv_cap, longest_step(dt) if
                                           shortcut else 0.0, soc_min, soc_max, p_chg_max, shortcut)
@@ -245,13 +244,14 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
         d = dt[j]
         inv_d = 1.0 / d
         if thermal:   # the weather: HVAC and pack heater loads, the pack at its temperature
-            q_cab, p_hvac, p_heater, r_factor, q_factor, c_factor = weather_at_step(
+            q_cab, p_hvac, p_heater, r_factor, q_factor, c_factor, h_factor = weather_at_step(
                 d, t_cab, t_bat, p)
             p_load = p_hvac + p_heater
             res = res_ref * r_factor
             soc_lo = soc_max - (soc_max - soc_min) * q_factor
             e_lo = ocv_energy(soc_lo, segment_of(soc_lo, cs), cs, slope, icept, cum)
             chg_max = min(p_chg_max, p.charge_rate_w * c_factor)
+            dis_max = p_dis * h_factor                    # a hot pack's derating
         # the driver's demand
         err, stopped, v_des, integ = driver_demand(forward, target, j, v, d, kp, ki, integ)
         capped = gear_over_r * v_des > p.max_speed_radps * (1.0 + SLACK)   # held at the top
@@ -263,7 +263,7 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
         on_table = table and v == target[j] and v_des == target[j + 1] \
             and tab[tr.T_CLASS, j] >= 0.0
         taken = on_table and within_bounds(tab[tr.T_BUS, j], tab[tr.T_CLASS, j], soc, ocv, r_eff,
-                                           cap * inv_d, soc_lo, soc_max, p_dis, chg_max, v_lo,
+                                           cap * inv_d, soc_lo, soc_max, dis_max, chg_max, v_lo,
                                            r_hi, p_clear)
         if taken:
             soc, depleted = battery_of_step(tab, j, tab[tr.T_BUS, j], soc, seg, ocv, r_eff, soc_lo,
@@ -271,7 +271,7 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
                                             cs, slope, icept)
         else:   # the window's power limits
             p_avail, p_chg, p_soc = battery_limits(soc, seg, ocv, r_eff, inv_d, res, cap, soc_lo,
-                                                   e_lo, soc_max, e_max, p_dis, chg_max, cs,
+                                                   e_lo, soc_max, e_max, dis_max, chg_max, cs,
                                                    slope, icept, cum)
             soc_bound = p_avail == p_soc
             window_chg = p_chg < chg_max

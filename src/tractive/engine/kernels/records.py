@@ -44,6 +44,7 @@ VEHICLE = np.dtype([
     ("battery_capacity_j_per_k", "f8"), ("battery_conductance_w_per_k", "f8"),
     ("battery_heater_w", "f8"), ("battery_heater_setpoint_c", "f8"),
     ("charge_zero_c", "f8"), ("charge_full_c", "f8"), ("charge_rate_w", "f8"),
+    ("hot_derate_c", "f8"), ("hot_max_c", "f8"),
 ], align=True)
 
 # --- what bound a step (series column "limited_by") -----------------------------------------

@@ -103,6 +103,24 @@ MAX_REPEATS = 2000
 _SOC_EMPTY = 1e-9
 
 
+def _check_not_too_hot(car: Vehicle, res: Any, name: str) -> None:
+    """Raise if the pack got so hot that its power was derated (``battery_thermal``'s
+    derate_start_c to max_temperature_c) before its window was spent: the car cannot follow the
+    cycle there, so there is no range to the window's end."""
+    bt = car.battery_thermal
+    if not bt.enabled:
+        return
+    hot = float(np.max(res.series["temperature_battery_c"]))
+    if hot > bt.derate_start_c:
+        raise InputError(
+            f"{name}: the pack heats to {hot:.3g} °C, where its power is derated (from "
+            f"battery_thermal.derate_start_c = {bt.derate_start_c:g} to none at "
+            f"max_temperature_c = {bt.max_temperature_c:g} °C), before its window is spent: "
+            "the car cannot follow the cycle from there on and has no range to the window's "
+            "end; expected a pack that sheds its heat "
+            "(battery_thermal.conductance_to_ambient_w_per_k) or a milder cycle or day")
+
+
 def repeat_range(
     vehicle: Vehicle | str | os.PathLike[str] | None,
     cycle: DriveCycle | str | os.PathLike[str] = "udds",
@@ -175,6 +193,7 @@ def repeat_range(
         below = np.nonzero(soc <= b.soc_min + _SOC_EMPTY)[0]
         if (res.summary["battery_depleted"] if weather else below.size):
             break
+        _check_not_too_hot(car, res, one.name)
         n *= 2
         if n > max_repeats:  # pragma: no cover - the estimate's margin makes this rare
             raise InputError(f"{one.name}: the window is not spent after {n // 2} repetitions")

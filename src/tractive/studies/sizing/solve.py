@@ -24,6 +24,16 @@ from .estimates import (
     traction_limited_start_grade,
     traction_limited_top_speed_mps,
 )
+from .limits import (
+    ANY_MOTOR_NM,
+    ANY_MOTOR_W,
+    NoMotorError,
+    any_motor,
+    check_battery_accel,
+    check_battery_cycle,
+    least_root,
+    power_window,
+)
 from .result import SizingResult
 from .targets import SizingTargets, accel_check, design_vehicle, evaluate_targets, range_on_cycle
 
@@ -37,8 +47,9 @@ __all__ = [
 GEAR_SPEED_MARGIN = 1.001
 #: Relative tolerance of the refined motor power, torque and battery energy [-].
 REFINE_RTOL = 2e-4
-#: Huge motor for the "can any motor do it" checks [W], [N·m].
-_ANY_MOTOR_W, _ANY_MOTOR_NM = 5e7, 1e6
+#: Relative tolerance of "the start-grade torque fixes the torque" (power = torque × ω_b
+#: rounds p/ω_b a hair above the torque it came from) [-].
+_TIED_RTOL = 1e-9
 
 # --- layer 3: sizing -------------------------------------------------------------------------
 
@@ -117,7 +128,7 @@ def _impossible(base: Vehicle, targets: SizingTargets, gear: float) -> None:
                 f"--top-speed-kmh {targets.top_speed_kmh:g}: no motor can give {base.name!r} "
                 f"that speed: beyond {v_lim * MPS_TO_KMH:.4g} km/h its resistance exceeds what "
                 f"its driven tyres can pass to the road (μ = {mu:g}); expected at most that")
-    giant = _any_motor(base, gear)
+    giant = any_motor(base, gear)
     if targets.accel_0_100_s is not None:
         run = full_throttle(giant, target_mps=V100_MPS, n_points=2)
         if run.ended_by == "target speed" and run.duration_s > targets.accel_0_100_s:
@@ -125,6 +136,8 @@ def _impossible(base: Vehicle, targets: SizingTargets, gear: float) -> None:
                 f"--accel-0-100-s {targets.accel_0_100_s:g}: no motor can give {base.name!r} "
                 f"that: at the traction limit of its driven tyres it takes {run.duration_s:.3g} "
                 "s; expected at least that")
+        if targets.range_km is None:  # (a range target sizes the battery: checked then)
+            check_battery_accel(base, gear, targets.accel_0_100_s)
     for pct, kmh in targets.grades_at_speed:
         theta, _ = max_grade_at_speed(giant, kmh * KMH_TO_MPS)
         got = None if theta is None else 100 * math.tan(theta)
@@ -133,20 +146,6 @@ def _impossible(base: Vehicle, targets: SizingTargets, gear: float) -> None:
             raise InputError(
                 f"--grade-at-speed {pct:g}@{kmh:g}: no motor can give {base.name!r} that: at "
                 f"{kmh:g} km/h its driven tyres hold {limit}; expected at most that")
-
-
-def _any_motor(base: Vehicle, gear: float) -> Vehicle:
-    """The base with a lossless motor too strong to matter and a battery that never limits."""
-    return base.with_updates({"motor.peak_power_w": _ANY_MOTOR_W,
-                              "motor.peak_torque_nm": _ANY_MOTOR_NM,
-                              "motor.efficiency_map": None,
-                              "motor.losses.copper_loss_w_per_nm": 0.0,
-                              "motor.losses.iron_fraction": 0.0,
-                              "motor.losses.windage_fraction": 0.0,
-                              "motor.losses.constant_loss_w_per_nm": 0.0,
-                              "drivetrain.gear_ratio": gear,
-                              "battery.internal_resistance_ohm": 0.0,
-                              "battery.max_discharge_power_w": 1e12})
 
 
 def _range_cycle_top_kmh(targets: SizingTargets) -> float | None:
@@ -183,48 +182,6 @@ def _choose_gear(base: Vehicle, targets: SizingTargets) -> tuple[float, str]:
         if cap < gear:
             return cap, "the highest target speed at the motor's maximum speed"
     return gear, "kept from the base vehicle"
-
-
-def _root(fun, x0: float, *, lo_limit: float, hi_limit: float, what: str,
-          step: float = 0.5, rtol: float = REFINE_RTOL) -> float:
-    """The least x in [lo_limit, hi_limit] with fun(x) ≥ rtol/2 (fun increasing): bracket
-    around x0 (steps growing from *step*, never outside the limits), then brentq; returns a
-    point where that holds (lo_limit itself when it does there).
-
-    The floor rtol/2 keeps a binding target met (by 0.5–1.5 rtol) when the other part moves
-    within rtol in the next motor–battery round."""
-    from scipy.optimize import brentq
-
-    raw, floor = fun, rtol / 2.0
-
-    def fun(x: float) -> float:
-        return raw(x) - floor
-
-    x0 = min(max(x0, lo_limit), hi_limit)
-    f0 = fun(x0)
-    factor = 1.0 + step
-    if f0 >= 0:
-        hi, lo = x0, max(x0 / factor, lo_limit)
-        while lo < hi and fun(lo) >= 0:
-            if lo <= lo_limit:
-                return lo
-            factor *= factor
-            hi, lo = lo, max(lo / factor, lo_limit)
-        if lo >= hi:  # x0 is the lower limit
-            return hi
-    else:
-        lo, hi = x0, min(x0 * factor, hi_limit)
-        while fun(hi) < 0:
-            if hi >= hi_limit:
-                raise InputError(what)
-            factor *= factor
-            lo, hi = hi, min(hi * factor, hi_limit)
-    x = float(brentq(fun, lo, hi, rtol=rtol / 4, xtol=1e-12))
-    for _ in range(20):  # brentq's answer may sit a hair below the boundary
-        if fun(x) >= 0:
-            return x
-        x *= 1.0 + rtol / 4
-    return hi  # pragma: no cover - hi always satisfies fun ≥ 0
 
 
 def _force_margin(car: Vehicle, speed_mps: float, grade_rad: float) -> float:
@@ -286,6 +243,23 @@ def size_powertrain(
         load_cycle(targets.range_cycle)  # an unknown cycle fails before any work
     gear, gear_why = _choose_gear(car0, targets)
     _impossible(car0, targets, gear)
+    try:
+        return _solve(car0, targets, gear, gear_why, e_pack, max_rounds, rtol)
+    except NoMotorError:
+        base_gear = car0.drivetrain.gear_ratio
+        if gear_why not in ("top_speed", "range_cycle_speed") or not base_gear < gear:
+            raise
+        # the ratio for the top speed at ω_max turns the motor faster, losing more of a
+        # battery's limited power: the base's own (smaller) ratio reaches that speed too
+        why = (f"kept from the base vehicle (at the ratio {gear:.4g} that gives the top speed at "
+               "the motor's maximum speed no motor meets the targets within the battery's "
+               "power)")
+        return _solve(car0, targets, base_gear, why, e_pack, max_rounds, rtol)
+
+
+def _solve(car0: Vehicle, targets: SizingTargets, gear: float, gear_why: str, e_pack: float,
+           max_rounds: int, rtol: float) -> SizingResult:
+    """:func:`size_powertrain` at gear ratio *gear*."""
     notes: list[str] = []
     w_base = car0.motor.base_speed_radps
 
@@ -316,7 +290,7 @@ def size_powertrain(
                 targets, rtol)
             if trace_by:
                 st["power_by"] = trace_by
-                st["torque_by"] = "base speed kept (torque = power / base speed)"
+                st["torque_by"] = _torque_by(st["power"], w_base, st["torque_min"])
 
     def sized_car() -> Vehicle:
         return design_vehicle(car0, power_w=state["power"], torque_nm=state["torque"],
@@ -414,7 +388,7 @@ def _size_battery(build, energy: float, targets: SizingTargets, car0: Vehicle,
             raise InputError(f"{what}: the battery's own mass eats what a larger one adds "
                              f"(about {best:.4g} km at most); {expected}")
         hi, r_hi = nxt, r_next
-    e = _root(margin, guess, lo_limit=e_lo, hi_limit=hi, what=what, step=0.05, rtol=rtol)
+    e = least_root(margin, guess, lo_limit=e_lo, hi_limit=hi, what=what, step=0.05, rtol=rtol)
     if e <= e_lo and margin(e_lo) > rtol:
         raise InputError(
             f"--range-km {req:g}: the smallest battery a vehicle file allows, {e_lo:.4g} kWh, "
@@ -517,12 +491,12 @@ def _size_motor(car0: Vehicle, targets: SizingTargets, gear: float, energy: floa
     if targets.start_grade_percent is not None:
         pct = targets.start_grade_percent
         theta = math.atan(pct / 100.0)
-        torque_min = _root(lambda t: _force_margin(car_with(power, t), 0.0, theta),
+        torque_min = least_root(lambda t: _force_margin(car_with(power, t), 0.0, theta),
                            torque_min_prev or est["start_grade_torque_nm"], lo_limit=1e-3,
-                           hi_limit=_ANY_MOTOR_NM, step=step, rtol=rtol,
+                           hi_limit=ANY_MOTOR_NM, step=step, rtol=rtol,
                            what=f"--start-grade-percent {pct:g}: no motor torque starts the car")
 
-    def margins(p: float) -> dict[str, float]:
+    def margins(p: float, full: bool = False) -> dict[str, float]:
         car = car_with(p, max(p / w_base, torque_min))
         out = {}
         if targets.top_speed_kmh is not None:
@@ -530,7 +504,7 @@ def _size_motor(car0: Vehicle, targets: SizingTargets, gear: float, energy: floa
         for pct, kmh in targets.grades_at_speed:
             out[f"grade_at_speed_{kmh:g}"] = _force_margin(car, kmh * KMH_TO_MPS,
                                                            math.atan(pct / 100.0))
-        if targets.accel_0_100_s is not None and min(out.values(), default=0.0) >= 0:
+        if targets.accel_0_100_s is not None and (full or min(out.values(), default=0.0) >= 0):
             out["accel_0_100"] = accel_check(car, targets.accel_0_100_s).margin
         return out
 
@@ -545,40 +519,57 @@ def _size_motor(car0: Vehicle, targets: SizingTargets, gear: float, energy: floa
                           and k != "accel_power_w"], 0.0) if guesses else power
         else:
             guess = power
-        p = _root(lambda x: min(margins(x).values()), guess, lo_limit=1.0,
-                  hi_limit=_ANY_MOTOR_W, step=step, rtol=rtol,
-                  what="the targets need more than 50 MW of motor power")
+        if targets.range_km is not None and targets.accel_0_100_s is not None:
+            check_battery_accel(probe, gear, targets.accel_0_100_s, range_km=targets.range_km)
+        try:
+            p = least_root(lambda x: min(margins(x).values()), guess, lo_limit=1.0,
+                      hi_limit=ANY_MOTOR_W, step=step, rtol=rtol, what="")
+        except InputError:  # none found: the margins fall again once the battery binds
+            p = power_window(lambda x: margins(x, full=True), targets, rtol,
+                              lambda x: car_with(x, max(x / w_base, torque_min)), gear)
         final = margins(p)
         power_by = min(final, key=final.__getitem__)
     else:
         p = torque_min * w_base
         power_by = "start_grade (power = torque × base speed)"
     torque = max(p / w_base, torque_min)
-    torque_by = ("start_grade" if torque_min >= p / w_base
-                 else "base speed kept (torque = power / base speed)")
-    return p, torque, torque_min, power_by, torque_by
+    return p, torque, torque_min, power_by, _torque_by(p, w_base, torque_min)
+
+
+def _torque_by(power: float, w_base: float, torque_min: float) -> str:
+    """What fixes the torque max(P/ω_b, T_start): the start grade when its torque is the larger
+    (or equal, to rounding: P = T_start·ω_b gives back P/ω_b a hair above T_start)."""
+    if torque_min > 0 and torque_min >= power / w_base * (1.0 - _TIED_RTOL):
+        return "start_grade"
+    return "base speed kept (torque = power / base speed)"
 
 
 def _follow_cycle(build, power: float, torque: float, energy: float, w_base: float,
                   torque_min: float, targets: SizingTargets, rtol: float
                   ) -> tuple[float, float, str]:
-    """Raise the motor until it follows the range cycle, if it does not."""
+    """Raise the motor until it follows the range cycle, if it does not (refusing a cycle no
+    motor follows within the battery's power)."""
+    from ..range.drivable import CannotDriveError
+
     cycle = str(targets.range_cycle)
-    if range_on_cycle(build(power, torque, energy), cycle)[1]:
+    car = build(power, torque, energy)
+    if range_on_cycle(car, cycle)[1]:
         return power, torque, ""
 
     def follows(p: float) -> float:
-        return 1.0 if range_on_cycle(build(p, max(p / w_base, torque_min), energy), cycle)[1] \
-            else -1.0
+        try:
+            met = range_on_cycle(build(p, max(p / w_base, torque_min), energy), cycle)[1]
+        except CannotDriveError:  # a motor so large its losses take all the battery's power
+            met = False
+        return 1.0 if met else -1.0
 
+    check_battery_cycle(car, cycle, targets.range_km)
     lo, hi = power, power * 2.0
     while follows(hi) < 0:
         lo, hi = hi, hi * 2.0
-        if hi > _ANY_MOTOR_W:
+        if hi > ANY_MOTOR_W:
             raise InputError(f"--range-cycle {cycle}: no motor follows that cycle")
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if follows(mid) > 0 else (mid, hi)
     return hi, max(hi / w_base, torque_min), "range_cycle_trace"
-
-

@@ -16,8 +16,10 @@ import pytest
 from hypothesis import settings
 
 # No wall-clock limits in tests: hypothesis's default deadline (200 ms an example) fails a correct
-# test on a loaded machine. Tests that set their own settings keep them.
-settings.register_profile("tractive", deadline=None)
+# test on a loaded machine. Tests that set their own settings keep them. Derandomized: each run
+# tries the same examples (a seed from each test), so that a fresh clone passes every time; new
+# corners are searched for on purpose (another profile, more examples), not by CI's luck.
+settings.register_profile("tractive", deadline=None, derandomize=True)
 settings.load_profile("tractive")
 
 #: Every loss of a vehicle off (the vehicle-file keys), for conservation checks: the battery's

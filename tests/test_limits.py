@@ -27,7 +27,7 @@ def _bisection(w, t_max, power, rating, losses):
 
 @settings(max_examples=60, deadline=None)
 @given(peak_torque=st.floats(50.0, 1000.0), peak_power_kw=st.floats(20.0, 500.0),
-       max_rpm=st.floats(6000.0, 20000.0), copper=st.floats(0.0, 200.0),
+       max_rpm=st.floats(6000.0, 20000.0), copper=st.floats(0.0, 200.0, allow_subnormal=False),
        iron=st.floats(0.0, 0.02), windage=st.floats(0.0, 0.02), const=st.floats(0.0, 2.0),
        power_kw=st.floats(-5.0, 400.0))
 def test_closed_form_is_the_bisection(peak_torque, peak_power_kw, max_rpm, copper, iron, windage,

@@ -244,3 +244,14 @@ def test_a_tiny_range_is_sized_by_the_battery_that_can_power_the_cycle(tmp_path)
     assert check["met"] and check["achieved"] >= 0.1
     assert 1.0 < data["usable_energy_kwh"] < 10.0
     assert "trace" in data["binding"]["battery"]
+
+
+def test_tradeoff_names_the_cycle_a_design_cannot_drive(tmp_path):
+    """A 2.5 kW, 10 N·m design of a 3-tonne car cannot move off on the WLTC: the error names the
+    flag that gave the cycle, as range, size and calibrate do."""
+    (tmp_path / "weak.toml").write_text(
+        'name = "Weak car"\nmass_kg = 3000\n[motor]\npeak_power_w = 5000.0\n'
+        "peak_torque_nm = 20.0\n", encoding="utf-8")
+    run = run_cli("tradeoff", "motor", "--vehicle", "weak.toml", "--power-kw", "2.5,5",
+                  cwd=tmp_path)
+    run.assert_input_error("--cycle wltc_class3b:", "cannot drive", "held back by its motor")

@@ -246,3 +246,19 @@ def test_the_hot_derating_factor_and_the_repeat_range_that_cannot_be_driven():
         repeat_range(car, "us06")
     with pytest.raises(tractive.InputError, match="derate_start_c = 60 not below"):
         tractive.load_vehicle(None).with_updates({"battery_thermal.derate_start_c": 60.0})
+
+
+def test_the_ambient_study_starts_every_temperature_from_a_soak(tmp_path):
+    """The study is documented as from a soak at each outside temperature: a file's own starting
+    temperatures of the cabin and the pack (its weather, not the study's) do not carry over."""
+    from tractive.studies.range import ambient_range
+
+    warm = tmp_path / "warm.toml"
+    warm.write_text('name = "w"\nmass_kg = 1500\n[hvac]\ncabin_initial_c = 40.0\n'
+                    "[battery_thermal]\ninitial_temperature_c = 40.0\n", encoding="utf-8")
+    plain = tmp_path / "plain.toml"
+    plain.write_text('name = "w"\nmass_kg = 1500\n', encoding="utf-8")
+    a = ambient_range(warm, temperatures_c=(-10.0,)).summary
+    b = ambient_range(plain, temperatures_c=(-10.0,)).summary
+    assert a["range_ambient_hvac_on_km"] == b["range_ambient_hvac_on_km"]
+    assert a["range_ambient_hvac_off_km"] == b["range_ambient_hvac_off_km"]

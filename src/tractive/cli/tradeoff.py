@@ -83,27 +83,32 @@ def tradeoff_command(
 
         scheduler = check_scheduler_address(scheduler)
     base = load_vehicle(vehicle)
-    if kind == "battery":
-        result = battery_study(base, values.get("energy") or default_values(base, "energy"),
-                               cycle, pack_specific_energy_wh_per_kg=pack_wh_per_kg,
-                               scheduler=scheduler)
-    elif kind == "motor":
-        result = motor_study(base, values.get("power") or default_values(base, "power"), cycle,
-                             scheduler=scheduler)
-    elif kind == "gear":
-        result = gear_study(base, values.get("gear") or default_values(base, "gear"), cycle,
-                            scheduler=scheduler)
-    else:
-        if not objective or len(objective) != 2:
-            raise InputError("--objective: the pareto study needs two, e.g. --objective "
-                             "time_0_100_kmh_s --objective range_km")
-        if not values:
-            values = {"power": default_values(base, "power", 5),
-                      "energy": default_values(base, "energy", 5)}
-        result = pareto_study(base, objective, powers_kw=values.get("power"),
-                              gear_ratios=values.get("gear"), energies_kwh=values.get("energy"),
-                              cycle=cycle, pack_specific_energy_wh_per_kg=pack_wh_per_kg,
-                              scheduler=scheduler)
+    from ..studies.range import CannotDriveError
+
+    try:
+        if kind == "battery":
+            result = battery_study(base, values.get("energy") or default_values(base, "energy"),
+                                   cycle, pack_specific_energy_wh_per_kg=pack_wh_per_kg,
+                                   scheduler=scheduler)
+        elif kind == "motor":
+            result = motor_study(base, values.get("power") or default_values(base, "power"), cycle,
+                                 scheduler=scheduler)
+        elif kind == "gear":
+            result = gear_study(base, values.get("gear") or default_values(base, "gear"), cycle,
+                                scheduler=scheduler)
+        else:
+            if not objective or len(objective) != 2:
+                raise InputError("--objective: the pareto study needs two, e.g. --objective "
+                                 "time_0_100_kmh_s --objective range_km")
+            if not values:
+                values = {"power": default_values(base, "power", 5),
+                          "energy": default_values(base, "energy", 5)}
+            result = pareto_study(base, objective, powers_kw=values.get("power"),
+                                  gear_ratios=values.get("gear"), energies_kwh=values.get("energy"),
+                                  cycle=cycle, pack_specific_energy_wh_per_kg=pack_wh_per_kg,
+                                  scheduler=scheduler)
+    except CannotDriveError as exc:  # name the flag that gave the cycle it cannot drive
+        raise InputError(f"--cycle {cycle}: {exc}") from None
     outputs = []
     if csv is not None:
         table = result.table

@@ -122,10 +122,14 @@ def ambient_range(
     if not temps:
         raise InputError("temperatures_c: expected at least one temperature")
     ranges: dict[bool, list[RepeatRangeResult]] = {False: [], True: []}
+    # from a soak at each temperature: the cabin and the pack start at it, whatever starting
+    # temperatures the vehicle gives (they describe its own weather, not the study's)
+    soaked = car.with_updates({"hvac.cabin_initial_c": None,
+                               "battery_thermal.initial_temperature_c": None})
     for on in (False, True):
         for t in temps:
             ranges[on].append(repeat_range(
-                with_climate(car, t, on, keep_density=keep_density,
+                with_climate(soaked, t, on, keep_density=keep_density,
                              option="temperatures_c"), one))
     # the standard test: the car at 23 °C (its air density as at every temperature above), the
     # climate control off and the pack at its reference temperature (its model off)

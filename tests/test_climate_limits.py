@@ -262,3 +262,21 @@ def test_the_ambient_study_starts_every_temperature_from_a_soak(tmp_path):
     b = ambient_range(plain, temperatures_c=(-10.0,)).summary
     assert a["range_ambient_hvac_on_km"] == b["range_ambient_hvac_on_km"]
     assert a["range_ambient_hvac_off_km"] == b["range_ambient_hvac_off_km"]
+
+
+def test_performance_of_a_hot_soaked_pack():
+    """At 52.5 °C the pack gives half its power (f_h = (60 − 52.5)/15): with a 120 kW
+    discharge limit the lecture car's 100 kW motor then gets at most 60 kW from it, so it is
+    slower than at 23 °C (where the air is denser); at 60 °C the pack gives none, which is
+    said."""
+    import tractive
+    from tractive.physics.climate import with_climate
+
+    lec = tractive.load_vehicle("lecture").with_updates(
+        {"battery.max_discharge_power_w": 120e3})
+    mild = tractive.performance(with_climate(lec, 23.0, False)).summary
+    hot = tractive.performance(with_climate(lec, 52.5, False)).summary
+    assert hot["time_0_100_kmh_s"] > mild["time_0_100_kmh_s"]
+    assert hot["force_at_standstill_limited_by"] in ("battery", "traction", "motor torque")
+    with pytest.raises(tractive.InputError, match="derated to no power"):
+        tractive.performance(with_climate(lec, 60.0, False))

@@ -54,9 +54,10 @@ __all__ = [
     "DriveForceLimits",
     "WheelForceBounds",
     "battery_limited_torque",
-    "check_start_soc",
+    "check_battery_gives_power",
     "check_wind_speed",
     "drive_force_limits",
+    "start_temperature_c",
 ]
 
 Array = NDArray[np.float64]
@@ -114,9 +115,8 @@ class WheelForceBounds:
             self.p_avail = 0.0
         bt = vehicle.battery_thermal
         if bt.enabled:                       # a hot pack at the start is derated (f_h)
-            t0 = (vehicle.environment.ambient_temperature_c if bt.initial_temperature_c is None
-                  else bt.initial_temperature_c)
-            self.p_avail *= float(hot_power_factor(t0, bt.derate_start_c, bt.max_temperature_c))
+            self.p_avail *= float(hot_power_factor(start_temperature_c(vehicle),
+                                                   bt.derate_start_c, bt.max_temperature_c))
         self.aux = vehicle.auxiliary.power_w
         # does the battery ever bind? (bus power along the envelope, on a fine speed grid)
         w = np.linspace(0.0, mot.max_speed_radps, 2001)
@@ -261,15 +261,31 @@ def check_wind_speed(wind: float) -> float:
     return float(wind)
 
 
-def check_start_soc(vehicle: Vehicle) -> None:
-    """Raise :class:`~tractive.errors.InputError` if the battery starts at the bottom of its
-    SOC window (SOC ≤ SOC_min), where it gives no traction power: a run from there is none."""
-    bat = vehicle.battery
+def start_temperature_c(vehicle: Vehicle) -> float:
+    """The pack's temperature at the start [°C]: ``battery_thermal.initial_temperature_c``, or
+    the ambient temperature (a soak) when omitted."""
+    bt = vehicle.battery_thermal
+    return (vehicle.environment.ambient_temperature_c if bt.initial_temperature_c is None
+            else bt.initial_temperature_c)
+
+
+def check_battery_gives_power(vehicle: Vehicle) -> None:
+    """Raise :class:`~tractive.errors.InputError` if the battery gives no traction power at the
+    start: at the bottom of its SOC window (SOC ≤ SOC_min), or, with its temperature model on,
+    a pack at its highest temperature (``battery_thermal.max_temperature_c``, derated to none):
+    a run from there is none."""
+    bat, bt = vehicle.battery, vehicle.battery_thermal
     if bat.start_soc <= bat.soc_min:
         raise InputError(
             f"battery: {vehicle.name!r} starts at SOC {bat.start_soc:.4g}, the bottom of its "
             f"window (soc_min = {bat.soc_min:.4g}): the battery gives no traction power there; "
             "expected a battery.initial_soc above soc_min")
+    if bt.enabled and start_temperature_c(vehicle) >= bt.max_temperature_c:
+        raise InputError(
+            f"battery_thermal: {vehicle.name!r}'s pack starts at "
+            f"{start_temperature_c(vehicle):.4g} °C, at or above its max_temperature_c = "
+            f"{bt.max_temperature_c:g} °C: derated to no power; expected a cooler pack "
+            "(battery_thermal.initial_temperature_c) or day")
 
 
 def drive_force_limits(

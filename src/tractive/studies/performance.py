@@ -37,7 +37,7 @@ from ..physics.limits import (
     BOUNDS,
     DriveForceLimits,
     WheelForceBounds,
-    check_start_soc,
+    check_battery_gives_power,
     check_wind_speed,
     drive_force_limits,
 )
@@ -469,7 +469,7 @@ def performance(
     theta = _check_grade(grade_rad)
     wind = check_wind_speed(wind_speed_mps)
     hold = _check_grade(hold_grade_rad)
-    check_start_soc(car)
+    check_battery_gives_power(car)
     v_top, top_by = top_speed(car, theta, wind)
     if v_top <= 0.0:
         raise InputError(

@@ -75,9 +75,9 @@ def _check_car(vehicle: Vehicle, torque_nm: float, lo_mps: float, top_mps: float
     or the battery's power give somewhere in [lo_mps, top_mps] (at the starting SOC)."""
     if torque_nm <= 0.0:
         return
-    from ...physics.limits import check_start_soc
+    from ...physics.limits import check_battery_gives_power
 
-    check_start_soc(vehicle)
+    check_battery_gives_power(vehicle)
     force = _force_of(vehicle, torque_nm)
     v, least, lim = _car_bounds(vehicle, lo_mps, top_mps, grade_rad)
     if np.all(force <= least * (1.0 + 1e-9)):

@@ -109,7 +109,7 @@ def in_weather(vehicle: Any, car: Any, ambient_c: float | None, hvac: str | None
         return car
     from ..errors import InputError
     from ..physics.climate import with_climate
-    from ..vehicle.files import resolve_vehicle
+    from ..studies.sweep.grid import density_in_file
 
     on = None
     if hvac is not None:
@@ -117,10 +117,7 @@ def in_weather(vehicle: Any, car: Any, ambient_c: float | None, hvac: str | None
         if key not in ("on", "off"):
             raise InputError(f"--hvac {hvac!r}: expected on or off")
         on = key == "on"
-    keep = False
-    if ambient_c is not None:
-        sources = resolve_vehicle(vehicle).sources
-        keep = sources.get("environment.air_density_kg_per_m3") == "file"
+    keep = ambient_c is not None and density_in_file(vehicle)   # a density the file gives
     return with_climate(car, ambient_c, on, keep_density=keep, option="--ambient-c")
 
 

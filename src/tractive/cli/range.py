@@ -70,9 +70,9 @@ def range_command(
     note_derived(vehicle)
     keep = False
     if key == "ambient":
-        from ..vehicle.files import resolve_vehicle
+        from ..studies.sweep.grid import density_in_file
 
-        keep = resolve_vehicle(vehicle).sources.get("environment.air_density_kg_per_m3") == "file"
+        keep = density_in_file(vehicle)   # a density the vehicle file gives is kept
     try:
         results = vehicle_range(car, methods, cycle, keep_density=keep)
     except CannotDriveError as exc:  # name the flag that gave the cycle the car cannot drive

@@ -170,6 +170,20 @@ def cli():
     return run_cli
 
 
+def tree(root: Path) -> set[str]:
+    """Every path below *root*, relative to it (what a failed command must not have written)."""
+    return {str(p.relative_to(root)) for p in root.rglob("*")}
+
+
+@pytest.fixture
+def in_tmp(tmp_path, monkeypatch):
+    """Run in a fresh folder, without TRACTIVE_DEBUG, the terminal 120 columns wide."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("TRACTIVE_DEBUG", raising=False)
+    monkeypatch.setenv("COLUMNS", "120")
+    return tmp_path
+
+
 def skip_or_fail(reason: str) -> None:
     """Skip a test whose tools are missing here, but fail in CI, where they must be installed."""
     if os.environ.get("CI"):

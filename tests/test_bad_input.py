@@ -22,6 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tractive
+from conftest import tree
 from tractive.cycles import read_cycle_csv
 from tractive.errors import InputError
 from tractive.vehicle.files import load_vehicle
@@ -348,18 +349,6 @@ for i, (command, args, *fragments) in enumerate(FLAGS):
          files={"rl.toml": ROAD_LOAD_CAR, "c.csv": COASTDOWN_CSV})
 
 
-def _tree(root: Path) -> set[str]:
-    return {str(p.relative_to(root)) for p in root.rglob("*")}
-
-
-@pytest.fixture
-def in_tmp(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.delenv("TRACTIVE_DEBUG", raising=False)
-    monkeypatch.setenv("COLUMNS", "120")
-    return tmp_path
-
-
 def run_main(argv: list[str]) -> tuple[int, str, str, list[warnings.WarningMessage]]:
     from conftest import call_main
 
@@ -383,7 +372,7 @@ def test_bad_input_is_one_error_line_exit_2_and_nothing_written(c: Case, in_tmp:
             path.write_bytes(content)
         else:
             path.write_text(content, encoding="utf-8")
-    before = _tree(in_tmp)
+    before = tree(in_tmp)
     # numpy warnings are hidden from users by main(); here they must not happen at all
     monkeypatch.setattr("tractive.cli._NUMPY_FLOAT_WARNINGS", r"^$")
     code, out, err, caught = run_main(c.argv)
@@ -397,7 +386,7 @@ def test_bad_input_is_one_error_line_exit_2_and_nothing_written(c: Case, in_tmp:
         assert fragment in lines[0], (fragment, lines[0])
     assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], \
         [str(w.message) for w in caught]
-    assert _tree(in_tmp) == before, "a file was left behind"
+    assert tree(in_tmp) == before, "a file was left behind"
 
 
 # ---- the Python API --------------------------------------------------------------------------
@@ -597,11 +586,11 @@ def test_console_script_prints_only_one_error_line(cli, tmp_path, args):
                                        if args[0] == "effort" else
                                        "[motor]\npeak_power_w = 1e308\n")
     (tmp_path / "c.csv").write_text("time_s,speed_mps\n0,0\n1,30000\n2,0\n")
-    before = _tree(tmp_path)
+    before = tree(tmp_path)
     run = cli(*args, cwd=tmp_path, process=True)
     run.assert_input_error()
     assert "Warning" not in run.stderr
-    assert _tree(tmp_path) == before
+    assert tree(tmp_path) == before
 
 
 # ---- the output helpers themselves -----------------------------------------------------------

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import call_main, run_cli
+from conftest import call_main, run_cli, tree
 from tractive.cycles import read_cycle_csv
 from tractive.cycles.csvfile import MAX_CYCLE_DURATION_S, MAX_CYCLE_FILE_BYTES
 from tractive.errors import InputError
@@ -25,26 +25,15 @@ from tractive.vehicle.files import MAX_VEHICLE_FILE_BYTES, read_toml
 CYCLE = "time_s,speed_kmh\n0,0\n10,50\n20,0\n"
 
 
-def _tree(root: Path) -> set[str]:
-    return {str(p.relative_to(root)) for p in root.rglob("*")}
-
-
-@pytest.fixture
-def in_tmp(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.delenv("TRACTIVE_DEBUG", raising=False)
-    return tmp_path
-
-
 def refused(*args: str, fragments: tuple[str, ...] = (), absent: tuple[str, ...] = ()) -> str:
     """Run ARGS in the current folder: one error line, exit 2, nothing written; the line."""
-    before = _tree(Path.cwd())
+    before = tree(Path.cwd())
     run = run_cli(*args)
     run.assert_input_error(*fragments)
     assert "internal error" not in run.stderr
     for text in absent:
         assert text not in run.stderr, run.stderr
-    assert _tree(Path.cwd()) == before, "a file was written"
+    assert tree(Path.cwd()) == before, "a file was written"
     return run.stderr.strip()
 
 

@@ -19,7 +19,12 @@ from numpy.typing import NDArray
 from ...errors import InputError, fmt, require
 from ...outputs.axes import three_axes
 from ...outputs.result import Result, series_frame
-from ...physics.drivetrain import max_motor_torque, motor_speed, wheel_speed
+from ...physics.drivetrain import (
+    max_motor_torque,
+    motor_speed,
+    tractive_force_from_motor_torque,
+    wheel_speed,
+)
 from ...physics.resistance import resistive_forces
 from ...presentation import echo
 from ...units import KMH_TO_MPS, MPS_TO_KMH
@@ -65,8 +70,10 @@ def _car_bounds(vehicle: Vehicle, lo_mps: float, top_mps: float,
 
 
 def _force_of(vehicle: Vehicle, torque_nm: float) -> float:
+    """F = T·G·η_g/r at the wheels [N] of a motoring torque [N·m]."""
     dt = vehicle.drivetrain
-    return torque_nm * dt.gear_ratio * dt.gear_efficiency / vehicle.tires.wheel_radius_m
+    return float(tractive_force_from_motor_torque(torque_nm, dt.gear_ratio, dt.gear_efficiency,
+                                                  vehicle.tires.wheel_radius_m))
 
 
 def _check_car(vehicle: Vehicle, torque_nm: float, lo_mps: float, top_mps: float,
@@ -413,9 +420,9 @@ def accelerate(
     limited = False
     if default:   # the largest the envelope, the battery and the tyres hold all the way
         _v, least, _lim = _car_bounds(vehicle, min(target, v0), top, grade_rad)
-        torque = min(max_constant_torque(vehicle, top),
-                     max(float(least.min()), 0.0) / _force_of(vehicle, 1.0))
-        limited = torque < max_constant_torque(vehicle, top)
+        envelope = max_constant_torque(vehicle, top)
+        torque = min(envelope, max(float(least.min()), 0.0) / _force_of(vehicle, 1.0))
+        limited = torque < envelope
         if torque <= 0:
             _check_envelope(vehicle, 1.0, top)
             _check_car(vehicle, 1.0, min(target, v0), top, grade_rad)

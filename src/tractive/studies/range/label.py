@@ -17,6 +17,7 @@ from ...engine.simulate import CycleResult, simulate
 from ...errors import InputError
 from ...outputs.result import Result
 from ...physics.climate import capacity_factor
+from ...physics.limits import start_temperature_c
 from ...physics.powertrain import ocv_integral
 from ...units import KWH_TO_J, MILE_M, WH_TO_J
 from ...vehicle.files import load_vehicle
@@ -134,9 +135,7 @@ def pack_start_temperature_c(vehicle: Vehicle) -> float:
     bt = vehicle.battery_thermal
     if not bt.enabled:
         return bt.reference_temperature_c
-    if bt.initial_temperature_c is not None:
-        return bt.initial_temperature_c
-    return vehicle.environment.ambient_temperature_c
+    return start_temperature_c(vehicle)
 
 
 def usable_energy_at_start_j(vehicle: Vehicle, soc_start: float | None = None) -> float:

@@ -90,6 +90,19 @@ class DriveForceLimits:
     max_n: Array
     binding: NDArray[np.int64]
 
+    def exceeded(self, force_n: ArrayLike, atol_n: float = 0.0
+                 ) -> tuple[str, Array, NDArray[np.bool_]] | None:
+        """The first of the driven tyres' grip and the battery's bound that a driving force
+        [N] (> 0) exceeds somewhere (beyond 1e-9 of it, plus *atol_n* [N]): (its words, the
+        bound [N], where), or None when it exceeds neither."""
+        f = np.asarray(force_n, dtype=float)
+        for name, bound in (("the driven tyres' grip", self.traction_n),
+                            ("what the battery's power drives", self.battery_n)):
+            bad = (f > 0.0) & (f > bound * (1.0 + 1e-9) + atol_n)
+            if bad.any():
+                return name, bound, bad
+        return None
+
     def binding_names(self) -> list[str]:
         """The binding bound at each speed, as words."""
         return [BOUNDS[int(i)] for i in np.ravel(self.binding)]

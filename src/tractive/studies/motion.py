@@ -495,15 +495,14 @@ def simulate_effort(
 def _check_car(t: Array, v: Array, force: Array, lim: Any) -> None:
     """Raise if a driving force at the wheels is beyond the driven tyres' grip or what the
     battery's power drives (:class:`tractive.physics.limits.WheelForceBounds`) at some point."""
-    for name, bound in (("the driven tyres' grip", lim.traction_n),
-                        ("what the battery's power drives", lim.battery_n)):
-        bad = (force > 0.0) & (force > bound * (1.0 + 1e-9) + 1e-9)
-        if bad.any():
-            order = np.argsort(t)
-            i = order[np.argmax(bad[order])]
-            raise InputError(
-                f"tractive force {force[i]:.4g} N at t = {t[i]:.4g} s, {v[i] * MPS_TO_KMH:.4g} "
-                f"km/h: beyond {name} (at most {float(bound[i]):.4g} N there); lower the effort")
+    hit = lim.exceeded(force, atol_n=1e-9)
+    if hit is not None:
+        name, bound, bad = hit
+        order = np.argsort(t)
+        i = order[np.argmax(bad[order])]
+        raise InputError(
+            f"tractive force {force[i]:.4g} N at t = {t[i]:.4g} s, {v[i] * MPS_TO_KMH:.4g} "
+            f"km/h: beyond {name} (at most {float(bound[i]):.4g} N there); lower the effort")
 
 
 def _check_envelope(t: ArrayLike, v: ArrayLike, torque: list[float], limit) -> None:

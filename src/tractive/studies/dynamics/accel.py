@@ -90,15 +90,14 @@ def _check_car(vehicle: Vehicle, torque_nm: float, lo_mps: float, top_mps: float
     if np.all(force <= least * (1.0 + 1e-9)):
         return
     hold = float(least.min()) / _force_of(vehicle, 1.0)
-    for name, bound in (("the driven tyres' grip", lim.traction_n),
-                        ("what the battery's power drives", lim.battery_n)):
-        over = force > bound * (1.0 + 1e-9)
-        if over.any():
-            i = int(np.argmax(over))
-            raise InputError(
-                f"motor torque {fmt(float(torque_nm))} N·m ({force:.4g} N at the wheels): beyond "
-                f"{name} from {_kmh(float(v[i]))} on ({float(bound[i]):.4g} N there); at most "
-                f"{max(hold, 0.0):.4g} N·m can be held up to {_kmh(top_mps)}")
+    hit = lim.exceeded(np.full(v.shape, force))
+    if hit is not None:
+        name, bound, over = hit
+        i = int(np.argmax(over))
+        raise InputError(
+            f"motor torque {fmt(float(torque_nm))} N·m ({force:.4g} N at the wheels): beyond "
+            f"{name} from {_kmh(float(v[i]))} on ({float(bound[i]):.4g} N there); at most "
+            f"{max(hold, 0.0):.4g} N·m can be held up to {_kmh(top_mps)}")
 
 
 def _kmh(v_mps: float) -> str:

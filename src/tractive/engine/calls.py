@@ -8,11 +8,13 @@ makes them into summaries.
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from ..cycles import DriveCycle
 from ..vehicle.params import Vehicle
-from .packing import DEFAULT_OCV, Packed, compiled, pack, route
+from .packing import DEFAULT_OCV, Packed, PairMemo, Route, compiled, direct, pack, route
 from .summary import backward_block, check_model
 
 
@@ -61,11 +63,59 @@ def run_one(packed: Packed, cycle: DriveCycle, forward: bool, kp: float, ki: flo
     r = route(cycle)
     raw = np.empty(kb.N_SUMMARY)
     speed = np.empty(r.target.size)
-    rows = first_row(packed, cycle) if keep else np.empty((0, kb.N_SERIES))
+    rows = first_row(packed, cycle) if keep else no_rows()
     kb.run_one(r.dt, r.target, r.route, packed.params, packed.mspd, packed.mtrq, packed.meff,
                packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], forward,
                kp, ki, raw, speed, rows, keep)
     return raw, speed, rows if keep else None
+
+
+class Plan(NamedTuple):
+    """One vehicle's compiled call over one cycle, as :func:`plan` keeps it for the next call:
+    the machine code for its arguments' types (:func:`~tractive.engine.packing.direct`) and
+    every argument before its outputs."""
+
+    #: what else the call depends on (the driver, the tolerance band), compared on each use
+    key: Any
+    call: Any
+    args: tuple[Any, ...]
+    packed: Packed
+    route: Route
+    #: the series' arrays that are the cycle's own (time, target speed)
+    extra: dict[str, np.ndarray]
+
+
+def plan(memo: PairMemo, car: Vehicle, cycle: DriveCycle, initial_soc: float | None, key: Any,
+         make: Any) -> Plan:
+    """*car*'s plan over *cycle* from *memo* if it was made with an equal *key*; else
+    ``make(packed, route, cycle, key)`` (which must not keep *cycle*), kept in *memo* while the
+    car and the cycle live (at the car's own initial SOC only: another is packed and checked
+    each time). A call repeated with the same vehicle and cycle then looks up one entry instead
+    of the packed vehicle, the route and the cycle's terms, and skips numba's dispatch."""
+    if initial_soc is None:
+        hit = memo.peek(car, cycle)
+        if hit is not None and (hit.key is key or hit.key == key):
+            return hit
+    made = make(pack([car], initial_soc), route(cycle), cycle, key)
+    if initial_soc is None:
+        memo.put(car, cycle, made)
+    return made
+
+
+def backward_plan(packed: Packed, r: Route, cycle: DriveCycle, key: Any) -> Plan:
+    """The plan of :func:`run_one` without a series (the backward model's single call)."""
+    kb = compiled()
+    args = (r.dt, r.target, r.route, packed.params, packed.mspd, packed.mtrq, packed.meff,
+            packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], False, 1.0,
+            0.0)
+    outputs = (np.empty(kb.N_SUMMARY), np.empty(r.target.size), no_rows(), False)
+    return Plan(key, direct(kb.run_one, (*args, *outputs)), args, packed, r,
+                {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
+
+
+def no_rows() -> np.ndarray:
+    """An empty series table (for a run that keeps no rows)."""
+    return np.empty((0, compiled().N_SERIES))
 
 
 class EngineRun:

@@ -43,14 +43,14 @@ from ..outputs.result import frozen_from_dict
 from ..units import MPS_TO_KMH
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
-from .calls import EngineRun
+from .calls import EngineRun, Plan, plan
 from .drivequality import (
     J2951_SUMMARY_KEYS,
     DriveQuality,
     ToleranceCheck,
     TraceTolerance,
 )
-from .packing import DEFAULT_OCV, Memo, compiled, pack, route
+from .packing import DEFAULT_OCV, Memo, Packed, PairMemo, Route, compiled, direct, route
 from .results import CycleFigures, Series
 from .summary import EXTENDED_COUNT, SUMMARY_KEYS, extend_summary, summary_index
 
@@ -272,18 +272,14 @@ def simulate_forward(
         raise InputError(f"tolerance: expected a TraceTolerance, got {type(tolerance).__name__}")
     car = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
     cyc = cycle if isinstance(cycle, DriveCycle) else load_cycle(cycle)
-    packed = pack([car], initial_soc)
-    r = route(cyc)
-    terms, band = _quality_terms(cyc, tolerance)
+    one = plan(_PLANS, car, cyc, initial_soc, (driver, tolerance), _forward_plan)
     layout = _layout()
     out = np.empty(layout.size)       # the engine's summary, J2951, tolerance, time missed
-    kp, ki = driver.proportional_gain_per_s, driver.integral_gain_per_s2
-    layout.call(r.time_s, r.dt, r.target, r.distance_m, r.route, packed.params, packed.mspd,
-                packed.mtrq, packed.meff, packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0],
-                DEFAULT_OCV[1], kp, ki, terms, band, float(tolerance.max_excursion_s), out)
+    one.call(*one.args, out)
     values = out.tolist()
     engine = tuple(values)
-    extend_summary(values, packed.soc_start, cyc.name, r.duration_s, r.total_distance_m)
+    r = one.route
+    extend_summary(values, one.packed.soc_start, cyc.name, r.duration_s, r.total_distance_m)
     values += (values[layout.within] != 0.0 and not values[layout.depleted], "forward",
                values[layout.speed_error] * MPS_TO_KMH, int(values[layout.excursions]))
     for i, scale in layout.scaled:         # (a loop: one or two values, no comprehension's call)
@@ -291,11 +287,31 @@ def simulate_forward(
     summary = layout.template.copy()       # a copy of a dict of the keys: no resizing
     # (the keys and the getter are made from one tuple in _layout: the same length)
     summary.update(zip(layout.keys, layout.getter(values), strict=False))
-    series = Series(None, {"time_s": cyc.time_s, "speed_target_mps": cyc.speed_mps},
-                    FORWARD_SERIES_KEYS, run=EngineRun(packed, cyc, True, kp, ki))
+    series = Series(None, one.extra, FORWARD_SERIES_KEYS,
+                    run=EngineRun(one.packed, cyc, True, one.args[14], one.args[15]))
     return frozen_from_dict(ForwardResult, {
         "vehicle": car, "cycle": cyc, "summary": summary, "series": series,
         "tolerance_spec": tolerance, "engine_output": engine})
+
+
+#: The forward model's single calls, per vehicle and cycle (:func:`tractive.engine.calls.plan`).
+_PLANS = PairMemo()
+
+
+def _forward_plan(packed: Packed, r: Route, cycle: DriveCycle,
+                  key: tuple[DriverModel, TraceTolerance]) -> Plan:
+    """The plan of the compiled forward call (``_Layout.call``) of one vehicle over *cycle*
+    with the driver and tolerance band of *key*: the gains as floats (an integer gain would
+    make numba compile another version)."""
+    driver, tolerance = key
+    terms, band = _quality_terms(cycle, tolerance)
+    args = (r.time_s, r.dt, r.target, r.distance_m, r.route, packed.params, packed.mspd,
+            packed.mtrq, packed.meff, packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0],
+            DEFAULT_OCV[1], float(driver.proportional_gain_per_s),
+            float(driver.integral_gain_per_s2), terms, band, float(tolerance.max_excursion_s))
+    layout = _layout()
+    return Plan(key, direct(layout.call, (*args, np.empty(layout.size))), args, packed, r,
+                {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
 
 
 @dataclass(frozen=True)

@@ -39,9 +39,45 @@ def compiled() -> Any:
     return loop
 
 
+#: (dispatcher, fingerprints of the arguments' types) → machine code (:func:`direct`)
+_DIRECT: dict[tuple[Any, tuple[bytes, ...]], Any] = {}
 
 
+@cache
+def _fingerprint() -> Any:
+    """numba's own fingerprint of a value's type (what its dispatcher computes on every call;
+    bytes, in C), or None where numba does not give it."""
+    try:
+        from numba._dispatcher import compute_fingerprint
+    except ImportError:          # (a numba without it: the dispatcher is called instead)
+        return None
+    return compute_fingerprint
 
+
+def direct(dispatcher: Any, args: tuple[Any, ...]) -> Any:
+    """The machine code of the compiled *dispatcher* for exactly the numba types of *args*
+    (compiled, or loaded from numba's cache, if need be), to be called with arguments of those
+    same types without numba's dispatch.
+
+    Dispatching types every argument on each call: for the forward call's 26 arrays that is
+    ~1.5 µs warm and ~19 µs on caches another program has just evicted (a forward HWFET call
+    right after FASTSim's, ``benchmarks/engine_bench.py``). A caller that keeps its arguments
+    for repeated calls (:class:`PairMemo`) looks the code up once, here: by the fingerprints
+    numba's dispatcher itself uses (~3 µs for 27 arguments), the types computed only for a
+    combination not seen before. Where numba gives no fingerprint, or there is no compiler (a
+    plain Python function), it is *dispatcher* itself.
+    """
+    typeof, fingerprint = getattr(dispatcher, "typeof_pyval", None), _fingerprint()
+    if typeof is None or fingerprint is None:
+        return dispatcher
+    try:
+        key = (dispatcher, tuple(map(fingerprint, args)))
+    except (TypeError, ValueError, NotImplementedError):   # a value it cannot fingerprint
+        return dispatcher
+    code = _DIRECT.get(key)
+    if code is None:
+        code = _DIRECT[key] = dispatcher.compile(tuple(map(typeof, args)))
+    return code
 
 
 @lru_cache(maxsize=256)
@@ -359,6 +395,37 @@ class Memo:
                 del ids[kid]
 
         ids[kid] = (weakref.ref(key, forget), value)
+
+
+class PairMemo:
+    """One value per pair of live immutable objects (a vehicle and a cycle), found by their
+    identities (no hashing of either) and dropped with either of them; a new value for a pair
+    replaces its old one (a caller keeps in the value what else it depends on and checks it)."""
+
+    def __init__(self) -> None:
+        # (id(a), id(b)) → (weak reference to a, weak reference to b, value)
+        self._ids: dict[tuple[int, int], tuple[weakref.ref[Any], weakref.ref[Any], Any]] = {}
+
+    def peek(self, a: Any, b: Any) -> Any:
+        """The value for the pair (*a*, *b*), or None when there is none."""
+        hit = self._ids.get((id(a), id(b)))
+        if hit is not None and hit[0]() is a and hit[1]() is b:
+            return hit[2]
+        return None
+
+    def put(self, a: Any, b: Any, value: Any) -> None:
+        """Keep *value* for the pair (*a*, *b*) while both live."""
+        ids, key = self._ids, (id(a), id(b))
+
+        def forget(ref: weakref.ref[Any]) -> None:   # a or b is gone: so is the entry
+            entry = ids.get(key)
+            if entry is not None and (entry[0] is ref or entry[1] is ref):
+                ids.pop(key, None)
+
+        ids[key] = (weakref.ref(a, forget), weakref.ref(b, forget), value)
+
+    def __len__(self) -> int:
+        return len(self._ids)
 
 
 _PACKED = Memo()

@@ -49,9 +49,9 @@ from ..errors import InputError
 from ..outputs.result import frozen_from_dict
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
-from .calls import EngineRun, run_one, run_packed
+from .calls import EngineRun, backward_plan, no_rows, plan, run_packed
 from .forward import forward_block, forward_columns, simulate_forward
-from .packing import check_initial_soc, pack
+from .packing import PairMemo, check_initial_soc, compiled, pack
 from .results import CycleResult, Series
 from .summary import (
     DEFAULT_MODEL,
@@ -67,6 +67,9 @@ __all__ = ["DEFAULT_MODEL", "MODELS", "SUMMARY_KEYS", "CycleResult", "simulate",
 
 
 Array = NDArray[np.float64]
+
+#: The backward model's single calls, per vehicle and cycle (:func:`tractive.engine.calls.plan`).
+_PLANS = PairMemo()
 
 
 
@@ -126,12 +129,12 @@ def simulate(
     if driver is not None or tolerance is not None:
         raise InputError("driver and tolerance: only the forward model takes them")
     car, cyc = _load(vehicle, cycle)
-    packed = pack([car], initial_soc)
-    raw, _speed, _rows = run_one(packed, cyc, False, 1.0, 0.0, False)
-    summary = summary_one(raw, packed.soc_start, cyc)
+    one = plan(_PLANS, car, cyc, initial_soc, None, backward_plan)
+    raw = np.empty(compiled().N_SUMMARY)
+    one.call(*one.args, raw, np.empty(one.route.target.size), no_rows(), False)
+    summary = summary_one(raw, one.packed.soc_start, cyc)
     summary["model"] = "backward"
-    series = Series(None, {"time_s": cyc.time_s, "speed_target_mps": cyc.speed_mps},
-                    run=EngineRun(packed, cyc, False, 1.0, 0.0))
+    series = Series(None, one.extra, run=EngineRun(one.packed, cyc, False, 1.0, 0.0))
     return frozen_from_dict(CycleResult, {"vehicle": car, "cycle": cyc, "summary": summary,
                                           "series": series})
 

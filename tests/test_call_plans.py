@@ -1,0 +1,176 @@
+"""Single calls repeated with the same vehicle and cycle: the kept plan and the direct machine code.
+
+``simulate`` keeps, per vehicle and cycle, the compiled call's arguments and the machine code for
+their types (``tractive.engine.calls.plan``, ``tractive.engine.packing.direct``). What must hold:
+the numbers are those of numba's own dispatch; a plan is reused only for an equal driver and
+tolerance band, never for another initial SOC, and is dropped with its vehicle or cycle.
+"""
+
+from __future__ import annotations
+
+import gc
+
+import numpy as np
+import pytest
+
+import tractive
+from tractive.cycles import DriveCycle
+from tractive.engine import forward as fwd
+from tractive.engine import simulate as sim
+from tractive.engine.drivequality import TraceTolerance
+from tractive.engine.forward import DriverModel
+from tractive.engine.packing import direct
+from tractive.errors import InputError
+
+
+@pytest.fixture()
+def car():
+    return tractive.load_vehicle("lecture").with_updates({"mass_kg": 1333.0})
+
+
+@pytest.fixture()
+def hwfet():
+    return tractive.load_cycle("hwfet")
+
+
+def _numbers(summary):
+    return {k: v for k, v in summary.items() if isinstance(v, float | int | bool)}
+
+
+@pytest.mark.parametrize("model", ["forward", "backward"])
+def test_repeated_calls_equal_the_dispatched_call(car, hwfet, model):
+    memo = fwd._PLANS if model == "forward" else sim._PLANS
+    first = tractive.simulate(car, hwfet, model=model)
+    plan = memo.peek(car, hwfet)
+    assert plan is not None
+    kb = tractive.engine.packing.compiled()
+    assert plan.call is not (kb.run_one_forward if model == "forward" else kb.run_one)
+    again = tractive.simulate(car, hwfet, model=model)
+    assert memo.peek(car, hwfet) is plan                 # one plan, reused
+    assert _numbers(again.summary) == _numbers(first.summary)
+    np.testing.assert_array_equal(again.series["speed_mps"], first.series["speed_mps"])
+    # numba's dispatcher called with the plan's own arguments gives the same bits
+    if model == "forward":
+        out = np.empty(fwd._layout().size)
+        kb.run_one_forward(*plan.args, out)
+        assert out.tolist() == list(again.engine_output)
+    else:
+        raw = np.empty(kb.N_SUMMARY)
+        kb.run_one(*plan.args, raw, np.empty(hwfet.speed_mps.size),
+                   np.empty((0, kb.N_SERIES)), False)
+        assert raw[kb.SUMMARY_INDEX["energy_battery_j"]] == again.summary["energy_battery_j"]
+
+
+def test_direct_is_the_overload_for_exactly_those_types(hwfet):
+    kb = tractive.engine.packing.compiled()
+    car = tractive.load_vehicle(None)
+    tractive.simulate(car, hwfet, model="backward")
+    plan = sim._PLANS.peek(car, hwfet)
+    outputs = (np.empty(kb.N_SUMMARY), np.empty(hwfet.speed_mps.size),
+               np.empty((0, kb.N_SERIES)), False)
+    args = (*plan.args, *outputs)
+    sig = tuple(kb.run_one.typeof_pyval(a) for a in args)
+    assert direct(kb.run_one, args) is kb.run_one.overloads[sig].entry_point
+    assert plan.call is kb.run_one.overloads[sig].entry_point
+
+
+def test_direct_tells_apart_what_numba_types_apart():
+    import numba
+
+    @numba.njit
+    def total(x, scale):
+        return x.sum() * scale
+
+    frozen = np.arange(4.0)
+    frozen.setflags(write=False)
+    writable, ints = np.arange(4.0), np.arange(4)
+    codes = {}
+    for args in ((frozen, 2.0), (writable, 2.0), (ints, 2.0), (writable, 2)):
+        total(*args)                                   # compiled by numba's dispatch
+        code = direct(total, args)
+        sig = tuple(total.typeof_pyval(a) for a in args)
+        assert code is total.overloads[sig].entry_point
+        assert code(*args) == total(*args) == 12.0
+        codes[sig] = code
+    assert len(codes) == 4                             # four types, four machine codes
+    assert direct(total, (np.arange(5.0), 3.0)) is codes[tuple(
+        total.typeof_pyval(a) for a in (writable, 2.0))]
+
+
+def test_not_a_compiled_function_is_called_as_it_is():
+    def plain(x):
+        return x + 1
+
+    assert direct(plain, (1,)) is plain
+
+
+def test_a_plan_is_reused_for_an_equal_driver_only(car, hwfet):
+    base = tractive.simulate(car, hwfet)
+    plan = fwd._PLANS.peek(car, hwfet)
+    same = tractive.simulate(car, hwfet, driver=DriverModel(1.0, 0.1),
+                             tolerance=TraceTolerance())
+    assert fwd._PLANS.peek(car, hwfet) is plan
+    assert _numbers(same.summary) == _numbers(base.summary)
+    # a slack driver in a car that cannot follow US06 catches up later: other numbers, and a
+    # plan of its own (which the default driver's then replaces)
+    weak, us06 = car.with_updates({"motor.peak_power_w": 25e3}), tractive.load_cycle("us06")
+    tight = tractive.simulate(weak, us06)
+    slack = tractive.simulate(weak, us06, driver=DriverModel(0.2, 0.0))
+    assert fwd._PLANS.peek(weak, us06).key[0] == DriverModel(0.2, 0.0)
+    assert slack.summary["time_missed_s"] > tight.summary["time_missed_s"] + 1.0
+    assert _numbers(tractive.simulate(weak, us06).summary) == _numbers(tight.summary)
+    assert fwd._PLANS.peek(weak, us06).key[0] == DriverModel()
+
+
+def test_integer_gains_are_passed_as_floats(car, hwfet):
+    kb = tractive.engine.packing.compiled()
+    tractive.simulate(car, hwfet)
+    count = len(kb.run_one_forward.overloads)
+    a = tractive.simulate(car, hwfet, driver=DriverModel(1, 0))
+    b = tractive.simulate(car, hwfet, driver=DriverModel(1.0, 0.0))
+    assert len(kb.run_one_forward.overloads) == count      # no version for int64 gains
+    assert _numbers(a.summary) == _numbers(b.summary)
+
+
+def test_another_initial_soc_is_checked_every_time(car, hwfet):
+    tractive.simulate(car, hwfet, initial_soc=0.9)
+    assert fwd._PLANS.peek(car, hwfet) is None             # kept only at the car's own SOC
+    with pytest.raises(InputError, match="initial_soc"):
+        tractive.simulate(car, hwfet, initial_soc=True)
+    low = tractive.simulate(car, hwfet, initial_soc=0.5, model="backward")
+    own = tractive.simulate(car, hwfet, model="backward")
+    assert low.summary["soc_start"] == 0.5
+    assert own.summary["soc_start"] == pytest.approx(car.battery.initial_soc or
+                                                     car.battery.soc_max)
+    assert tractive.simulate(car, hwfet, initial_soc=0.5,
+                             model="backward").summary == low.summary
+
+
+def test_plans_go_with_their_vehicle_and_cycle(car):
+    t = np.arange(0.0, 61.0)
+    cyc = DriveCycle(t, np.minimum(t, 20.0) / 2.0, name="ramp")
+    gc.collect()              # (the earlier tests' vehicles and cycles go first)
+    for model in ("forward", "backward"):
+        tractive.simulate(car, cyc, model=model)
+    assert fwd._PLANS.peek(car, cyc) is not None and sim._PLANS.peek(car, cyc) is not None
+    n_fwd, n_bwd = len(fwd._PLANS), len(sim._PLANS)
+    del cyc
+    gc.collect()
+    assert len(fwd._PLANS) == n_fwd - 1 and len(sim._PLANS) == n_bwd - 1
+    other, udds = car.with_updates({"mass_kg": 1400.0}), tractive.load_cycle("udds")
+    tractive.simulate(other, udds)
+    n = len(fwd._PLANS)
+    del other
+    gc.collect()
+    assert len(fwd._PLANS) == n - 1
+
+
+def test_a_plan_does_not_keep_its_cycle_alive(car):
+    import weakref
+
+    cyc = DriveCycle(np.arange(0.0, 31.0), np.full(31, 10.0), name="flat")
+    ref = weakref.ref(cyc)
+    result = tractive.simulate(car, cyc)
+    del result, cyc
+    gc.collect()
+    assert ref() is None

@@ -174,3 +174,36 @@ def test_a_plan_does_not_keep_its_cycle_alive(car):
     del result, cyc
     gc.collect()
     assert ref() is None
+
+
+@pytest.mark.parametrize("model", ["forward", "backward"])
+def test_single_summary_equals_the_many_vehicle_table(car, model):
+    """The single call's summary (one gather, computed keys set in place) against the table of
+    ``simulate_many`` (numpy columns): every key, value and type, a car that follows, one that
+    cannot, and a wall it cannot climb (nothing driven: the consumptions undefined)."""
+    t = np.arange(0.0, 61.0)
+    wall = DriveCycle(t, np.minimum(t, 10.0), np.full(61, 0.5), name="wall")
+    weak = car.with_updates({"motor.peak_power_w": 20e3, "battery.usable_energy_kwh": 2.0})
+    parked = DriveCycle(t, np.zeros(61), name="parked")
+    for cycle in (tractive.load_cycle("us06"), wall, parked):
+        table = tractive.simulate_many([car, weak], cycle, model=model)
+        for i, c in enumerate((car, weak)):
+            summary = tractive.simulate(c, cycle, model=model).summary
+            assert list(summary) == [k for k in table.columns if k != "vehicle"]
+            row = table.iloc[i]
+            for key, value in summary.items():
+                other = row[key]
+                if isinstance(value, str):
+                    assert other == value, key
+                elif isinstance(value, bool):
+                    assert bool(other) is value, key
+                elif isinstance(value, int):
+                    assert int(other) == value and float(other).is_integer(), key
+                elif np.isnan(value):
+                    assert np.isnan(other), key
+                else:
+                    assert isinstance(value, float), key
+                    assert other == pytest.approx(value, rel=1e-12, abs=1e-9), key
+    assert tractive.simulate(car, wall, model=model).summary["distance_m"] < 50.0
+    assert np.isnan(tractive.simulate(car, parked, model=model).summary[
+        "consumption_battery_wh_per_km"])

@@ -26,12 +26,10 @@ missed. The time loop is compiled (:mod:`tractive.engine.kernels.loop`).
 from __future__ import annotations
 
 import math
-import operator
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -52,7 +50,7 @@ from .drivequality import (
 )
 from .packing import DEFAULT_OCV, Memo, Packed, PairMemo, Route, compiled, direct, route
 from .results import CycleFigures, Series
-from .summary import EXTENDED_COUNT, SUMMARY_KEYS, extend_summary, summary_index
+from .summary import SUMMARY_KEYS, SingleSummary
 
 __all__ = [
     "FORWARD_SERIES_KEYS",
@@ -166,10 +164,10 @@ class ForwardResult(CycleFigures):
         SAE J2951 metrics.
     tolerance : ToleranceCheck
         The EPA tolerance band check.
-    engine_output : tuple of float
-        The numbers the compiled run returned, from which :attr:`quality` and :attr:`tolerance`
-        are read (made on first read: the metrics themselves are computed in the run and are in
-        ``summary``).
+    engine_output : ndarray
+        The numbers the compiled run returned (read-only), from which :attr:`quality` and
+        :attr:`tolerance` are read (made on first read: the metrics themselves are computed in
+        the run and are in ``summary``).
     """
 
     vehicle: Vehicle
@@ -179,19 +177,20 @@ class ForwardResult(CycleFigures):
     tolerance_spec: TraceTolerance = field(repr=False, default_factory=TraceTolerance)
     #: The compiled call's output (the engine's summary, the J2951 metrics, the tolerance check,
     #: the time missed; see ``_layout``): :attr:`quality` and :attr:`tolerance` read it.
-    engine_output: tuple[float, ...] = field(repr=False, compare=False, default=())
+    engine_output: np.ndarray = field(repr=False, compare=False,
+                                      default_factory=lambda: np.empty(0))
 
     @cached_property
     def quality(self) -> DriveQuality:
         """The SAE J2951 drive-quality metrics (computed in the run; this is their record)."""
         layout = _layout()
-        return DriveQuality.from_array(list(self.engine_output[layout.quality:layout.tolerance]))
+        return DriveQuality.from_array(self.engine_output[layout.quality:layout.tolerance].tolist())
 
     @cached_property
     def tolerance(self) -> ToleranceCheck:
         """The EPA tolerance-band check (computed in the run; this is its record)."""
         layout = _layout()
-        return ToleranceCheck.from_array(list(self.engine_output[layout.tolerance:layout.lag]))
+        return ToleranceCheck.from_array(self.engine_output[layout.tolerance:layout.lag].tolist())
 
     @property
     def driven(self) -> DriveCycle:
@@ -276,22 +275,15 @@ def simulate_forward(
     layout = _layout()
     out = np.empty(layout.size)       # the engine's summary, J2951, tolerance, time missed
     one.call(*one.args, out)
-    values = out.tolist()
-    engine = tuple(values)
     r = one.route
-    extend_summary(values, one.packed.soc_start, cyc.name, r.duration_s, r.total_distance_m)
-    values += (values[layout.within] != 0.0 and not values[layout.depleted], "forward",
-               values[layout.speed_error] * MPS_TO_KMH, int(values[layout.excursions]))
-    for i, scale in layout.scaled:         # (a loop: one or two values, no comprehension's call)
-        values.append(values[i] * scale)
-    summary = layout.template.copy()       # a copy of a dict of the keys: no resizing
-    # (the keys and the getter are made from one tuple in _layout: the same length)
-    summary.update(zip(layout.keys, layout.getter(values), strict=False))
+    summary = layout.summary(out, cyc.name, "forward", one.packed.soc_start, r.duration_s,
+                             r.total_distance_m)
+    out.flags.writeable = False
     series = Series(None, one.extra, FORWARD_SERIES_KEYS,
                     run=EngineRun(one.packed, cyc, True, one.args[14], one.args[15]))
     return frozen_from_dict(ForwardResult, {
         "vehicle": car, "cycle": cyc, "summary": summary, "series": series,
-        "tolerance_spec": tolerance, "engine_output": engine})
+        "tolerance_spec": tolerance, "engine_output": out})
 
 
 #: The forward model's single calls, per vehicle and cycle (:func:`tractive.engine.calls.plan`).
@@ -316,25 +308,16 @@ def _forward_plan(packed: Packed, r: Route, cycle: DriveCycle,
 
 @dataclass(frozen=True)
 class _Layout:
-    """Where :func:`simulate_forward` finds each summary key in the list of the compiled call's
-    output (the engine's summary, the J2951 metrics, the tolerance check, the time missed) and
-    what it appends (:func:`tractive.engine.summary.extend_summary`, then the forward model's
-    own values)."""
+    """The output array of the compiled forward call (``call``): the engine's summary, the J2951
+    metrics from ``quality``, the tolerance check from ``tolerance``, the time missed at ``lag``
+    (``size`` in all), and how :func:`simulate_forward` reads its summary from it."""
 
     call: Any
     size: int
     quality: int
     tolerance: int
     lag: int
-    depleted: int
-    speed_error: int
-    within: int
-    excursions: int
-    #: (position in the list, factor) of each J2951 value appended in the summary's unit
-    scaled: tuple[tuple[int, float], ...]
-    keys: tuple[str, ...]
-    getter: Any
-    template: Mapping[str, None]
+    summary: SingleSummary
 
 
 @lru_cache(maxsize=1)
@@ -343,28 +326,20 @@ def _layout() -> _Layout:
     quality = kb.N_SUMMARY
     tolerance = quality + kb.J2951_SIZE
     lag = tolerance + kb.TOLERANCE_SIZE
-    base = lag + 1                                   # what extend_summary appends
-    index = dict(zip(SUMMARY_KEYS, summary_index(base), strict=True))
-    own = base + EXTENDED_COUNT                      # and then the forward model's values
-    index.update(trace_met=own, model=own + 1, max_speed_error_kmh=own + 2,
-                 tolerance_excursions=own + 3, time_missed_s=lag,
-                 time_outside_tolerance_s=tolerance + kt.T_OUTSIDE,
-                 longest_excursion_s=tolerance + kt.T_LONGEST)
-    scaled = []
+    index = {"time_missed_s": lag, "time_outside_tolerance_s": tolerance + kt.T_OUTSIDE,
+             "longest_excursion_s": tolerance + kt.T_LONGEST,
+             "tolerance_excursions": tolerance + kt.T_COUNT,
+             "max_speed_error_kmh": kb.SUMMARY_INDEX["max_speed_error_mps"]}
+    scaled = [("max_speed_error_kmh", MPS_TO_KMH)]
     for key, i, scale in _j2951_index():
-        if scale == 1.0:
-            index[key] = quality + i
-        else:
-            index[key] = own + 4 + len(scaled)
-            scaled.append((quality + i, scale))
-    keys = tuple(SUMMARY_KEYS) + tuple(k for k in FORWARD_SUMMARY_KEYS if k not in SUMMARY_KEYS)
-    return _Layout(call=kb.run_one_forward, size=base, quality=quality, tolerance=tolerance,
-                   lag=lag, depleted=kb.SUMMARY_INDEX["battery_depleted"],
-                   speed_error=kb.SUMMARY_INDEX["max_speed_error_mps"],
-                   within=tolerance + kt.T_WITHIN, excursions=tolerance + kt.T_COUNT,
-                   scaled=tuple(scaled), keys=keys,
-                   getter=operator.itemgetter(*(index[k] for k in keys)),
-                   template=MappingProxyType(dict.fromkeys(keys)))
+        index[key] = quality + i
+        if scale != 1.0:
+            scaled.append((key, scale))
+    own = tuple(k for k in FORWARD_SUMMARY_KEYS if k not in SUMMARY_KEYS and k != "model")
+    reader = SingleSummary(own, index, tolerance + kt.T_WITHIN,
+                           ints=("tolerance_excursions",), scaled=scaled)
+    return _Layout(call=kb.run_one_forward, size=lag + 1, quality=quality, tolerance=tolerance,
+                   lag=lag, summary=reader)
 
 
 _TERMS = Memo()     # per cycle: {(band speed, band time): (J2951 terms, tolerance band)}

@@ -58,9 +58,9 @@ from .summary import (
     MODELS,
     SUMMARY_KEYS,
     backward_block,
+    backward_summary,
     check_model,
     summary_columns,
-    summary_one,
 )
 
 __all__ = ["DEFAULT_MODEL", "MODELS", "SUMMARY_KEYS", "CycleResult", "simulate", "simulate_many"]
@@ -132,8 +132,9 @@ def simulate(
     one = plan(_PLANS, car, cyc, initial_soc, None, backward_plan)
     raw = np.empty(compiled().N_SUMMARY)
     one.call(*one.args, raw, np.empty(one.route.target.size), no_rows(), False)
-    summary = summary_one(raw, one.packed.soc_start, cyc)
-    summary["model"] = "backward"
+    r = one.route
+    summary = backward_summary()(raw, cyc.name, "backward", one.packed.soc_start,
+                                 r.duration_s, r.total_distance_m)
     series = Series(None, one.extra, run=EngineRun(one.packed, cyc, False, 1.0, 0.0))
     return frozen_from_dict(CycleResult, {"vehicle": car, "cycle": cyc, "summary": summary,
                                           "series": series})

@@ -4,17 +4,15 @@
 :data:`SERIES_KEYS` the columns of its time series. The compiled loop writes one row of
 :data:`tractive.engine.kernels.records.SUMMARY_FIELDS` per vehicle; the functions here add what is
 computed from them (duration, consumption per km, the shortfall keys) and type each key (bool,
-int, float), for one vehicle (:func:`summary_one`) or as columns for many
+int, float), for one vehicle (:class:`SingleSummary`) or as columns for many
 (:func:`summary_columns`).
 """
 
 from __future__ import annotations
 
 import math
-import operator
 from collections.abc import Sequence
 from functools import cache
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -170,75 +168,80 @@ def backward_block(raw: np.ndarray, params: np.ndarray, cycle: DriveCycle) -> np
     return out
 
 
-#: The keys :func:`extend_summary` computes (appended, in this order, to the engine's row).
-_COMPUTED_KEYS = ("cycle", "duration_s", "consumption_battery_wh_per_km",
-                  "consumption_grid_wh_per_km", "trace_met", "soc_start", "trace_miss_steps",
-                  "trace_miss_time_s", "distance_target_m", "distance_missed_m",
-                  "battery_depleted", "limited_by_motor_steps", "limited_by_battery_steps",
-                  "limited_by_traction_steps", "limited_by_brake_traction_steps")
-#: How many values :func:`extend_summary` appends.
-EXTENDED_COUNT = len(_COMPUTED_KEYS)
+class SingleSummary:
+    """How one vehicle's summary is read from the output array of a compiled single call.
 
+    One gather puts every number in the order of the summary's keys (:data:`SUMMARY_KEYS`,
+    ``model``, then the model's own keys), from the engine's summary fields and whatever else
+    the call wrote; then the computed keys (duration, consumption per km, ``trace_met``, the
+    start SOC, the target and missed distances) and the types (bool, int, text) are set in
+    place, and the dict is made in one go: about half the time of naming each value.
 
-@cache
-def _reads() -> tuple[int, ...]:
-    f = compiled().SUMMARY_INDEX
-    return tuple(f[k] for k in ("distance_m", "energy_battery_j", "energy_grid_j",
-                                "limited_steps", "limited_time_s", "battery_depleted",
-                                "limited_by_motor_steps", "limited_by_battery_steps",
-                                "limited_by_traction_steps", "limited_by_brake_traction_steps"))
+    Parameters
+    ----------
+    keys : tuple of str
+        Every summary key after :data:`SUMMARY_KEYS` and ``model`` (the model's own).
+    index : mapping of str to int
+        Where the call's output array holds each of *keys* (an engine summary field at its own
+        index in :data:`~tractive.engine.kernels.records.SUMMARY_FIELDS`).
+    met : int
+        Where it holds the value that says the trace was met: nonzero, or with *met_if_zero*
+        zero (``trace_met`` is that and the battery not depleted).
+    ints, scaled : optional
+        Which of *keys* are counts; (key, factor) of those given in another unit.
+    """
 
+    __slots__ = ("ints", "keys", "met_if_zero", "reads", "scaled", "take")
 
-@cache
-def summary_index(offset: int) -> tuple[int, ...]:
-    """Where each key of :data:`SUMMARY_KEYS` is in a list holding an engine row at 0 and what
-    :func:`extend_summary` appends at *offset*."""
-    f = compiled().SUMMARY_INDEX
-    return tuple(offset + _COMPUTED_KEYS.index(key) if key in _COMPUTED_KEYS else f[key]
-                 for key in SUMMARY_KEYS)
+    #: the keys computed here (their gathered values are placeholders)
+    COMPUTED = ("duration_s", "consumption_battery_wh_per_km", "consumption_grid_wh_per_km",
+                "trace_met", "soc_start", "distance_target_m", "distance_missed_m")
+    #: the engine's counts among SUMMARY_KEYS
+    COUNTS = ("trace_miss_steps", "limited_by_motor_steps", "limited_by_battery_steps",
+              "limited_by_traction_steps", "limited_by_brake_traction_steps")
 
+    def __init__(self, keys: Sequence[str], index: dict[str, int], met: int, *,
+                 met_if_zero: bool = False, ints: Sequence[str] = (),
+                 scaled: Sequence[tuple[str, float]] = ()) -> None:
+        f = compiled().SUMMARY_INDEX
+        self.met_if_zero = met_if_zero
+        own = dict(index, trace_miss_steps=f["limited_steps"],
+                   trace_miss_time_s=f["limited_time_s"], cycle=0, model=0)
+        own.update((k, 0) for k in self.COMPUTED)
+        self.keys = (*SUMMARY_KEYS, "model", *keys)
+        slots = {k: i for i, k in enumerate(self.keys)}
+        take = [own.get(k, f.get(k)) for k in self.keys] + [met]
+        if None in take:
+            raise ValueError(f"SingleSummary: no output for {self.keys[take.index(None)]!r}")
+        self.take = np.array(take, dtype=np.intp)
+        self.ints = tuple(slots[k] for k in (*self.COUNTS, *ints))
+        self.scaled = tuple((slots[k], factor) for k, factor in scaled)
+        read = ("distance_m", "energy_battery_j", "energy_grid_j", "battery_depleted",
+                *self.COMPUTED)
+        self.reads = (*(slots[k] for k in read), len(take) - 1, slots["model"])
 
-def extend_summary(values: list[Any], soc_start: float, cycle_name: str, duration_s: float,
-                   target_m: float) -> None:
-    """Append to *values* (a list starting with one vehicle's engine row) the values of
-    :data:`_COMPUTED_KEYS`: the same numbers as :func:`backward_block` and the types of
-    :func:`summary_dict`, computed on Python floats (one vehicle does not pay for array
-    calls). *duration_s* [s] and *target_m* [m] are the cycle's."""
-    (i_dist, i_bat, i_grid, i_miss, i_time, i_depl, i_motor, i_batt, i_trac,
-     i_brake) = _reads()
-    distance = values[i_dist]
-    miss = values[i_miss]
-    if distance > 0.0:
-        per_km_bat = values[i_bat] / WH_TO_J / (distance / 1000.0)
-        per_km_grid = values[i_grid] / WH_TO_J / (distance / 1000.0)
-    else:
-        per_km_bat = per_km_grid = math.nan
-    depleted = values[i_depl] != 0.0
-    values += (cycle_name, duration_s, per_km_bat, per_km_grid, miss == 0.0 and not depleted,
-               float(soc_start), int(miss), values[i_time], target_m, target_m - distance,
-               depleted, int(values[i_motor]), int(values[i_batt]), int(values[i_trac]),
-               int(values[i_brake]))
-
-
-@cache
-def _summary_getter() -> Any:
-    return operator.itemgetter(*summary_index(compiled().N_SUMMARY))
-
-
-#: Every key of SUMMARY_KEYS (None): a summary is a copy of it, updated (no resizing on the way).
-SUMMARY_TEMPLATE = MappingProxyType(dict.fromkeys(SUMMARY_KEYS))
-
-
-def summary_one(raw: np.ndarray, soc_start: float, cycle: DriveCycle) -> dict[str, Any]:
-    """One vehicle's summary (SUMMARY_KEYS, typed) from its engine summary row (see
-    :func:`extend_summary`)."""
-    values = raw.tolist()
-    extend_summary(values, soc_start, cycle.name, float(cycle.duration_s),
-                   float(cycle.total_distance_m))
-    summary = SUMMARY_TEMPLATE.copy()
-    # (the keys and the getter are made from one tuple: the same length)
-    summary.update(zip(SUMMARY_KEYS, _summary_getter()(values), strict=False))
-    return summary
+    def __call__(self, out: np.ndarray, cycle_name: str, model: str, soc_start: float,
+                 duration_s: float, target_m: float) -> dict[str, Any]:
+        """The summary from *out* (the call's output array): the cycle's name, the model, the
+        start SOC, the cycle's duration [s] and distance [m] given."""
+        v = out.take(self.take).tolist()
+        (i_dist, i_bat, i_grid, i_depl, i_dur, i_cbat, i_cgrid, i_met, i_soc, i_target,
+         i_missed, i_source, i_model) = self.reads
+        distance = v[i_dist]
+        if distance > 0.0:
+            v[i_cbat] = v[i_bat] / WH_TO_J / (distance / 1000.0)
+            v[i_cgrid] = v[i_grid] / WH_TO_J / (distance / 1000.0)
+        else:
+            v[i_cbat] = v[i_cgrid] = math.nan
+        depleted = v[i_depl] = v[i_depl] != 0.0
+        v[i_met] = (v[i_source] != 0.0) is not self.met_if_zero and not depleted
+        v[0], v[i_model], v[i_soc], v[i_dur] = cycle_name, model, soc_start, duration_s
+        v[i_target], v[i_missed] = target_m, target_m - distance
+        for i in self.ints:
+            v[i] = int(v[i])
+        for i, factor in self.scaled:
+            v[i] *= factor
+        return dict(zip(self.keys, v, strict=False))   # (the met value after the keys: left)
 
 
 def summary_dict(cycle_name: str, values: Sequence[float]) -> dict[str, Any]:
@@ -257,3 +260,9 @@ def summary_columns(raw: np.ndarray, cycle_name: str) -> dict[str, Any]:
         columns[key] = (col > 0) if key in _BOOL_KEYS else (
             col.astype(np.int64) if key in _INT_KEYS else col)
     return columns
+
+
+@cache
+def backward_summary() -> SingleSummary:
+    """The backward model's single-call summary (:class:`SingleSummary` of the engine's row)."""
+    return SingleSummary((), {}, compiled().SUMMARY_INDEX["limited_steps"], met_if_zero=True)

@@ -12,10 +12,10 @@ and a weak car (20 kW, 100 N·m, which leaves the trace on US06):
 - ``tractive.simulate(car, cycle, model=...)`` for both models: the whole call (the summary,
   for the forward model with its SAE J2951 metrics and tolerance check; the series are made on
   first read);
-- the forward model's compiled call alone (``run_one_forward``: the loop, the J2951 metrics, the
-  tolerance check, the time missed) and the backward model's (``run_one``), called as the
-  simulation calls them;
-- the rest of a call is the Python around them: packing (cached), the summary, the result.
+- the forward model's compiled call alone (``kernels.single.forward_row``: the loop, the J2951
+  metrics, the tolerance check, the time missed, the summary's numbers gathered) and the
+  backward model's (``backward_row``), called as the simulation calls them (their kept plans);
+- the rest of a call is the Python around them: the plan's look-up, the summary, the result.
 """
 
 from __future__ import annotations
@@ -25,32 +25,23 @@ import os
 import statistics
 import time
 
-import numpy as np
-
 import tractive
 from tractive.engine import forward as fw
-from tractive.engine.packing import DEFAULT_OCV, compiled, pack, route
+from tractive.engine import simulate as sim
 
 
 def compiled_calls(car, cyc):
-    """The two models' compiled calls, with the arguments the simulations pass."""
-    kb, layout = compiled(), fw._layout()
-    packed, r = pack([car], None), route(cyc)
-    driver, tol = fw.DriverModel(), fw.TraceTolerance()
-    terms, band = fw._quality_terms(cyc, tol)
-    tables = (packed.params, packed.mspd, packed.mtrq, packed.meff, packed.mgen, packed.osoc,
-              packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1])
+    """The two models' compiled calls as the simulations make them: the plans they keep for
+    this car and cycle (the machine code and its arguments, the summary row the output)."""
+    tractive.simulate(car, cyc, model="forward")
+    tractive.simulate(car, cyc, model="backward")
+    fplan, bplan = fw._PLANS.peek(car, cyc), sim._PLANS.peek(car, cyc)
 
     def forward() -> None:
-        out = np.empty(layout.size)
-        layout.call(r.time_s, r.dt, r.target, r.distance_m, r.route, *tables,
-                    driver.proportional_gain_per_s, driver.integral_gain_per_s2, terms, band,
-                    float(tol.max_excursion_s), out)
+        fplan.call(*fplan.args)
 
     def backward() -> None:
-        raw, speed = np.empty(kb.N_SUMMARY), np.empty(r.target.size)
-        kb.run_one(r.dt, r.target, r.route, *tables, False, 1.0, 0.0, raw, speed,
-                   np.empty((0, kb.N_SERIES)), False)
+        bplan.call(*bplan.args)
 
     return forward, backward
 

@@ -43,35 +43,41 @@ def test_repeated_calls_equal_the_dispatched_call(car, hwfet, model):
     first = tractive.simulate(car, hwfet, model=model)
     plan = memo.peek(car, hwfet)
     assert plan is not None
-    kb = tractive.engine.packing.compiled()
-    assert plan.call is not (kb.run_one_forward if model == "forward" else kb.run_one)
+    single = tractive.engine.packing.single_calls()
+    dispatcher = single.forward_row if model == "forward" else single.backward_row
+    assert plan.call is not dispatcher                   # its machine code, not the dispatcher
     again = tractive.simulate(car, hwfet, model=model)
     assert memo.peek(car, hwfet) is plan                 # one plan, reused
     assert _numbers(again.summary) == _numbers(first.summary)
     np.testing.assert_array_equal(again.series["speed_mps"], first.series["speed_mps"])
-    # numba's dispatcher called with the plan's own arguments gives the same bits
+    # numba's dispatcher, called with the plan's arguments and a row of its own: the same bits
+    row = np.empty(plan.row.size)
+    dispatcher(*plan.args[:-1], row)
+    assert row.tolist() == plan.row.tolist()
+    # and the loop's own call: the row is its output gathered, in the order of the keys
+    kb = tractive.engine.packing.compiled()
     if model == "forward":
         out = np.empty(fwd._layout().size)
-        kb.run_one_forward(*plan.args, out)
-        assert out.tolist() == list(again.engine_output)
+        kb.run_one_forward(*plan.args[:-3], out)
+        reader = fwd._layout().summary
+        assert list(again.engine_output) == out[fwd._layout().quality:fwd._layout().lag].tolist()
     else:
-        raw = np.empty(kb.N_SUMMARY)
-        kb.run_one(*plan.args, raw, np.empty(hwfet.speed_mps.size),
+        out = np.empty(kb.N_SUMMARY)
+        kb.run_one(*plan.args[:-2], False, 1.0, 0.0, out, np.empty(hwfet.speed_mps.size),
                    np.empty((0, kb.N_SERIES)), False)
-        assert raw[kb.SUMMARY_INDEX["energy_battery_j"]] == again.summary["energy_battery_j"]
+        reader = tractive.engine.summary.backward_summary()
+    assert row.tolist() == out[reader.order].tolist()
+    assert again.summary["energy_battery_j"] == out[kb.SUMMARY_INDEX["energy_battery_j"]]
 
 
 def test_direct_is_the_overload_for_exactly_those_types(hwfet):
-    kb = tractive.engine.packing.compiled()
+    single = tractive.engine.packing.single_calls()
     car = tractive.load_vehicle(None)
     tractive.simulate(car, hwfet, model="backward")
     plan = sim._PLANS.peek(car, hwfet)
-    outputs = (np.empty(kb.N_SUMMARY), np.empty(hwfet.speed_mps.size),
-               np.empty((0, kb.N_SERIES)), False)
-    args = (*plan.args, *outputs)
-    sig = tuple(kb.run_one.typeof_pyval(a) for a in args)
-    assert direct(kb.run_one, args) is kb.run_one.overloads[sig].entry_point
-    assert plan.call is kb.run_one.overloads[sig].entry_point
+    sig = tuple(single.backward_row.typeof_pyval(a) for a in plan.args)
+    assert direct(single.backward_row, plan.args) is single.backward_row.overloads[sig].entry_point
+    assert plan.call is single.backward_row.overloads[sig].entry_point
 
 
 def test_direct_tells_apart_what_numba_types_apart():
@@ -123,12 +129,12 @@ def test_a_plan_is_reused_for_an_equal_driver_only(car, hwfet):
 
 
 def test_integer_gains_are_passed_as_floats(car, hwfet):
-    kb = tractive.engine.packing.compiled()
+    single = tractive.engine.packing.single_calls()
     tractive.simulate(car, hwfet)
-    count = len(kb.run_one_forward.overloads)
+    count = len(single.forward_row.overloads)
     a = tractive.simulate(car, hwfet, driver=DriverModel(1, 0))
     b = tractive.simulate(car, hwfet, driver=DriverModel(1.0, 0.0))
-    assert len(kb.run_one_forward.overloads) == count      # no version for int64 gains
+    assert len(single.forward_row.overloads) == count      # no version for int64 gains
     assert _numbers(a.summary) == _numbers(b.summary)
 
 

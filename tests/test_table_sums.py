@@ -4,7 +4,7 @@
 exactly rounded sum (math.fsum) to the rounding of a sum of that many terms, split the wheel's
 work by its sign (the positive and negative parts add up to the net work) and give +0.0 for no
 energy at all. A single call without a series runs as a group of one
-(``kernels.loop._run_alone``); it must give the numbers of the loop alone
+(``kernels.loop.run_alone``); it must give the numbers of the loop alone
 (``kernels.loop.run``, which takes the same table) bit for bit.
 """
 

@@ -14,8 +14,18 @@ import numpy as np
 
 from ..cycles import DriveCycle
 from ..vehicle.params import Vehicle
-from .packing import DEFAULT_OCV, Packed, PairMemo, Route, compiled, direct, pack, route
-from .summary import backward_block, check_model
+from .packing import (
+    DEFAULT_OCV,
+    Packed,
+    PairMemo,
+    Route,
+    compiled,
+    direct,
+    pack,
+    route,
+    single_calls,
+)
+from .summary import backward_block, backward_summary, check_model
 
 
 def start_ocv(packed: Packed) -> float:
@@ -73,12 +83,17 @@ def run_one(packed: Packed, cycle: DriveCycle, forward: bool, kp: float, ki: flo
 class Plan(NamedTuple):
     """One vehicle's compiled call over one cycle, as :func:`plan` keeps it for the next call:
     the machine code for its arguments' types (:func:`~tractive.engine.packing.direct`) and
-    every argument before its outputs."""
+    every argument, its output *row* the last (``call(*args)`` writes *row*).
+
+    The row is the plan's own, written again by every call: read it before anything else can
+    run the plan (a call holds the GIL throughout, and a plan's calls all write the same
+    numbers: one vehicle, one cycle, one driver)."""
 
     #: what else the call depends on (the driver, the tolerance band), compared on each use
     key: Any
     call: Any
     args: tuple[Any, ...]
+    row: np.ndarray
     packed: Packed
     route: Route
     #: the series' arrays that are the cycle's own (time, target speed)
@@ -103,13 +118,14 @@ def plan(memo: PairMemo, car: Vehicle, cycle: DriveCycle, initial_soc: float | N
 
 
 def backward_plan(packed: Packed, r: Route, cycle: DriveCycle, key: Any) -> Plan:
-    """The plan of :func:`run_one` without a series (the backward model's single call)."""
-    kb = compiled()
+    """The plan of the backward model's single call
+    (:func:`~tractive.engine.kernels.single.backward_row`, its row read by
+    :func:`~tractive.engine.summary.backward_summary`)."""
+    order = backward_summary().order
+    row = np.empty(order.size)
     args = (r.dt, r.target, r.route, packed.params, packed.mspd, packed.mtrq, packed.meff,
-            packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], False, 1.0,
-            0.0)
-    outputs = (np.empty(kb.N_SUMMARY), np.empty(r.target.size), no_rows(), False)
-    return Plan(key, direct(kb.run_one, (*args, *outputs)), args, packed, r,
+            packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], order, row)
+    return Plan(key, direct(single_calls().backward_row, args), args, row, packed, r,
                 {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
 
 

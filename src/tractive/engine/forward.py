@@ -48,7 +48,17 @@ from .drivequality import (
     ToleranceCheck,
     TraceTolerance,
 )
-from .packing import DEFAULT_OCV, Memo, Packed, PairMemo, Route, compiled, direct, route
+from .packing import (
+    DEFAULT_OCV,
+    Memo,
+    Packed,
+    PairMemo,
+    Route,
+    compiled,
+    direct,
+    route,
+    single_calls,
+)
 from .results import CycleFigures, Series
 from .summary import SUMMARY_KEYS, SingleSummary
 
@@ -164,10 +174,10 @@ class ForwardResult(CycleFigures):
         SAE J2951 metrics.
     tolerance : ToleranceCheck
         The EPA tolerance band check.
-    engine_output : ndarray
-        The numbers the compiled run returned (read-only), from which :attr:`quality` and
-        :attr:`tolerance` are read (made on first read: the metrics themselves are computed in
-        the run and are in ``summary``).
+    engine_output : tuple of float
+        The J2951 metrics and the tolerance check as the compiled run returned them, from which
+        :attr:`quality` and :attr:`tolerance` are read (made on first read: the metrics
+        themselves are computed in the run and are in ``summary``).
     """
 
     vehicle: Vehicle
@@ -177,20 +187,20 @@ class ForwardResult(CycleFigures):
     tolerance_spec: TraceTolerance = field(repr=False, default_factory=TraceTolerance)
     #: The compiled call's output (the engine's summary, the J2951 metrics, the tolerance check,
     #: the time missed; see ``_layout``): :attr:`quality` and :attr:`tolerance` read it.
-    engine_output: np.ndarray = field(repr=False, compare=False,
-                                      default_factory=lambda: np.empty(0))
+    engine_output: tuple[float, ...] = field(repr=False, compare=False, default=())
 
     @cached_property
     def quality(self) -> DriveQuality:
         """The SAE J2951 drive-quality metrics (computed in the run; this is their record)."""
         layout = _layout()
-        return DriveQuality.from_array(self.engine_output[layout.quality:layout.tolerance].tolist())
+        return DriveQuality.from_array(list(self.engine_output[:layout.tolerance - layout.quality]))
 
     @cached_property
     def tolerance(self) -> ToleranceCheck:
         """The EPA tolerance-band check (computed in the run; this is its record)."""
         layout = _layout()
-        return ToleranceCheck.from_array(self.engine_output[layout.tolerance:layout.lag].tolist())
+        return ToleranceCheck.from_array(list(self.engine_output[layout.tolerance - layout.quality:
+                                                                 layout.lag - layout.quality]))
 
     @property
     def driven(self) -> DriveCycle:
@@ -272,18 +282,15 @@ def simulate_forward(
     car = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
     cyc = cycle if isinstance(cycle, DriveCycle) else load_cycle(cycle)
     one = plan(_PLANS, car, cyc, initial_soc, (driver, tolerance), _forward_plan)
-    layout = _layout()
-    out = np.empty(layout.size)       # the engine's summary, J2951, tolerance, time missed
-    one.call(*one.args, out)
-    r = one.route
-    summary = layout.summary(out, cyc.name, "forward", one.packed.soc_start, r.duration_s,
-                             r.total_distance_m)
-    out.flags.writeable = False
+    one.call(*one.args)
+    values, r, reader = one.row.tolist(), one.route, _layout().summary
+    summary = reader(values, cyc.name, "forward", one.packed.soc_start, r.duration_s,
+                     r.total_distance_m)
     series = Series(None, one.extra, FORWARD_SERIES_KEYS,
                     run=EngineRun(one.packed, cyc, True, one.args[14], one.args[15]))
     return frozen_from_dict(ForwardResult, {
         "vehicle": car, "cycle": cyc, "summary": summary, "series": series,
-        "tolerance_spec": tolerance, "engine_output": out})
+        "tolerance_spec": tolerance, "engine_output": tuple(values[reader.tail:])})
 
 
 #: The forward model's single calls, per vehicle and cycle (:func:`tractive.engine.calls.plan`).
@@ -292,27 +299,31 @@ _PLANS = PairMemo()
 
 def _forward_plan(packed: Packed, r: Route, cycle: DriveCycle,
                   key: tuple[DriverModel, TraceTolerance]) -> Plan:
-    """The plan of the compiled forward call (``_Layout.call``) of one vehicle over *cycle*
-    with the driver and tolerance band of *key*: the gains as floats (an integer gain would
-    make numba compile another version)."""
+    """The plan of the compiled forward call
+    (:func:`~tractive.engine.kernels.single.forward_row`) of one vehicle over *cycle* with the
+    driver and tolerance band of *key*: the gains as floats (an integer gain would make numba
+    compile another version)."""
     driver, tolerance = key
     terms, band = _quality_terms(cycle, tolerance)
+    layout = _layout()
+    order = layout.summary.order
+    row = np.empty(order.size)
     args = (r.time_s, r.dt, r.target, r.distance_m, r.route, packed.params, packed.mspd,
             packed.mtrq, packed.meff, packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0],
             DEFAULT_OCV[1], float(driver.proportional_gain_per_s),
-            float(driver.integral_gain_per_s2), terms, band, float(tolerance.max_excursion_s))
-    layout = _layout()
-    return Plan(key, direct(layout.call, (*args, np.empty(layout.size))), args, packed, r,
+            float(driver.integral_gain_per_s2), terms, band, float(tolerance.max_excursion_s),
+            layout.size, order, row)
+    return Plan(key, direct(single_calls().forward_row, args), args, row, packed, r,
                 {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
 
 
 @dataclass(frozen=True)
 class _Layout:
-    """The output array of the compiled forward call (``call``): the engine's summary, the J2951
-    metrics from ``quality``, the tolerance check from ``tolerance``, the time missed at ``lag``
-    (``size`` in all), and how :func:`simulate_forward` reads its summary from it."""
+    """The output of the compiled forward call: the engine's summary, the J2951 metrics from
+    ``quality``, the tolerance check from ``tolerance``, the time missed at ``lag`` (``size``
+    in all), and how :func:`simulate_forward` reads its summary from the row gathered from it
+    (the J2951 and tolerance sections follow the summary's numbers, as the row's tail)."""
 
-    call: Any
     size: int
     quality: int
     tolerance: int
@@ -337,9 +348,9 @@ def _layout() -> _Layout:
             scaled.append((key, scale))
     own = tuple(k for k in FORWARD_SUMMARY_KEYS if k not in SUMMARY_KEYS and k != "model")
     reader = SingleSummary(own, index, tolerance + kt.T_WITHIN,
-                           ints=("tolerance_excursions",), scaled=scaled)
-    return _Layout(call=kb.run_one_forward, size=lag + 1, quality=quality, tolerance=tolerance,
-                   lag=lag, summary=reader)
+                           ints=("tolerance_excursions",), scaled=scaled,
+                           tail=range(quality, lag))
+    return _Layout(size=lag + 1, quality=quality, tolerance=tolerance, lag=lag, summary=reader)
 
 
 _TERMS = Memo()     # per cycle: {(band speed, band time): (J2951 terms, tolerance band)}

@@ -39,6 +39,14 @@ def compiled() -> Any:
     return loop
 
 
+@cache
+def single_calls() -> Any:
+    """The compiled single calls, :mod:`tractive.engine.kernels.single` (numba on first use)."""
+    from .kernels import single
+
+    return single
+
+
 #: (dispatcher, fingerprints of the arguments' types) → machine code (:func:`direct`)
 _DIRECT: dict[tuple[Any, tuple[bytes, ...]], Any] = {}
 

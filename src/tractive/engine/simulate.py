@@ -49,9 +49,9 @@ from ..errors import InputError
 from ..outputs.result import frozen_from_dict
 from ..vehicle.files import load_vehicle
 from ..vehicle.params import Vehicle
-from .calls import EngineRun, backward_plan, no_rows, plan, run_packed
+from .calls import EngineRun, backward_plan, plan, run_packed
 from .forward import forward_block, forward_columns, simulate_forward
-from .packing import PairMemo, check_initial_soc, compiled, pack
+from .packing import PairMemo, check_initial_soc, pack
 from .results import CycleResult, Series
 from .summary import (
     DEFAULT_MODEL,
@@ -130,10 +130,9 @@ def simulate(
         raise InputError("driver and tolerance: only the forward model takes them")
     car, cyc = _load(vehicle, cycle)
     one = plan(_PLANS, car, cyc, initial_soc, None, backward_plan)
-    raw = np.empty(compiled().N_SUMMARY)
-    one.call(*one.args, raw, np.empty(one.route.target.size), no_rows(), False)
+    one.call(*one.args)
     r = one.route
-    summary = backward_summary()(raw, cyc.name, "backward", one.packed.soc_start,
+    summary = backward_summary()(one.row.tolist(), cyc.name, "backward", one.packed.soc_start,
                                  r.duration_s, r.total_distance_m)
     series = Series(None, one.extra, run=EngineRun(one.packed, cyc, False, 1.0, 0.0))
     return frozen_from_dict(CycleResult, {"vehicle": car, "cycle": cyc, "summary": summary,

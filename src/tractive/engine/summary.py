@@ -169,29 +169,32 @@ def backward_block(raw: np.ndarray, params: np.ndarray, cycle: DriveCycle) -> np
 
 
 class SingleSummary:
-    """How one vehicle's summary is read from the output array of a compiled single call.
+    """How one vehicle's summary is read from the row a compiled single call writes.
 
-    One gather puts every number in the order of the summary's keys (:data:`SUMMARY_KEYS`,
-    ``model``, then the model's own keys), from the engine's summary fields and whatever else
-    the call wrote; then the computed keys (duration, consumption per km, ``trace_met``, the
-    start SOC, the target and missed distances) and the types (bool, int, text) are set in
-    place, and the dict is made in one go: about half the time of naming each value.
+    The call (:mod:`tractive.engine.kernels.single`) gathers into its row, by :attr:`order`,
+    every number of the summary in the order of its keys (:data:`SUMMARY_KEYS`, ``model``, then
+    the model's own keys), the value that says the trace was met, and then whatever else the
+    caller asks for (*tail*); here the computed keys (duration, consumption per km,
+    ``trace_met``, the start SOC, the target and missed distances) and the types (bool, int,
+    text) are set in place on the row's list and the dict is made in one go.
 
     Parameters
     ----------
     keys : tuple of str
         Every summary key after :data:`SUMMARY_KEYS` and ``model`` (the model's own).
     index : mapping of str to int
-        Where the call's output array holds each of *keys* (an engine summary field at its own
-        index in :data:`~tractive.engine.kernels.records.SUMMARY_FIELDS`).
+        Where the call's output holds each of *keys* (an engine summary field at its own index
+        in :data:`~tractive.engine.kernels.records.SUMMARY_FIELDS`).
     met : int
         Where it holds the value that says the trace was met: nonzero, or with *met_if_zero*
         zero (``trace_met`` is that and the battery not depleted).
     ints, scaled : optional
         Which of *keys* are counts; (key, factor) of those given in another unit.
+    tail : sequence of int, optional
+        Outputs gathered after the summary's (at :attr:`tail` in the row), left as they are.
     """
 
-    __slots__ = ("ints", "keys", "met_if_zero", "reads", "scaled", "take")
+    __slots__ = ("ints", "keys", "met_if_zero", "order", "reads", "scaled", "tail")
 
     #: the keys computed here (their gathered values are placeholders)
     COMPUTED = ("duration_s", "consumption_battery_wh_per_km", "consumption_grid_wh_per_km",
@@ -202,7 +205,7 @@ class SingleSummary:
 
     def __init__(self, keys: Sequence[str], index: dict[str, int], met: int, *,
                  met_if_zero: bool = False, ints: Sequence[str] = (),
-                 scaled: Sequence[tuple[str, float]] = ()) -> None:
+                 scaled: Sequence[tuple[str, float]] = (), tail: Sequence[int] = ()) -> None:
         f = compiled().SUMMARY_INDEX
         self.met_if_zero = met_if_zero
         own = dict(index, trace_miss_steps=f["limited_steps"],
@@ -213,18 +216,21 @@ class SingleSummary:
         take = [own.get(k, f.get(k)) for k in self.keys] + [met]
         if None in take:
             raise ValueError(f"SingleSummary: no output for {self.keys[take.index(None)]!r}")
-        self.take = np.array(take, dtype=np.intp)
+        #: where the row's numbers come from in the call's output (np.intp)
+        self.order = np.array([*take, *tail], dtype=np.intp)
+        #: where *tail* starts in the row
+        self.tail = len(take)
         self.ints = tuple(slots[k] for k in (*self.COUNTS, *ints))
         self.scaled = tuple((slots[k], factor) for k, factor in scaled)
         read = ("distance_m", "energy_battery_j", "energy_grid_j", "battery_depleted",
                 *self.COMPUTED)
         self.reads = (*(slots[k] for k in read), len(take) - 1, slots["model"])
 
-    def __call__(self, out: np.ndarray, cycle_name: str, model: str, soc_start: float,
+    def __call__(self, v: list[Any], cycle_name: str, model: str, soc_start: float,
                  duration_s: float, target_m: float) -> dict[str, Any]:
-        """The summary from *out* (the call's output array): the cycle's name, the model, the
-        start SOC, the cycle's duration [s] and distance [m] given."""
-        v = out.take(self.take).tolist()
+        """The summary from *v*, the call's row as a list (changed in place: the summary's
+        values, then the met value and the tail as they were): the cycle's name, the model,
+        the start SOC, the cycle's duration [s] and distance [m] given."""
         (i_dist, i_bat, i_grid, i_depl, i_dur, i_cbat, i_cgrid, i_met, i_soc, i_target,
          i_missed, i_source, i_model) = self.reads
         distance = v[i_dist]
@@ -241,7 +247,7 @@ class SingleSummary:
             v[i] = int(v[i])
         for i, factor in self.scaled:
             v[i] *= factor
-        return dict(zip(self.keys, v, strict=False))   # (the met value after the keys: left)
+        return dict(zip(self.keys, v, strict=False))   # (the met value and the tail: left)
 
 
 def summary_dict(cycle_name: str, values: Sequence[float]) -> dict[str, Any]:
@@ -264,5 +270,6 @@ def summary_columns(raw: np.ndarray, cycle_name: str) -> dict[str, Any]:
 
 @cache
 def backward_summary() -> SingleSummary:
-    """The backward model's single-call summary (:class:`SingleSummary` of the engine's row)."""
+    """The backward model's single-call summary (:class:`SingleSummary` of the engine's
+    summary, :func:`tractive.engine.kernels.single.backward_row`)."""
     return SingleSummary((), {}, compiled().SUMMARY_INDEX["limited_steps"], met_if_zero=True)

@@ -518,17 +518,17 @@ def drive(dt, target, route, p, mspd, mtrq, meff, mgen, cs, slope, icept, cum, f
 def run_one(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, forward, kp,
             ki, summary, speed_out, series, keep):
     """:func:`run` of row 0 of *params* (an array of records passes faster than one record);
-    with no series kept, as a group of one (:func:`_run_alone`: the same numbers)."""
+    with no series kept, as a group of one (:func:`run_alone`: the same numbers)."""
     if keep:
         run(dt, target, route, params[0], mspd[0], mtrq[0], meff[0], mgen[0], osoc[0], ov[0],
             dsoc, dv, forward, kp, ki, summary, speed_out, series, keep)
     else:
-        _run_alone(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv,
+        run_alone(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv,
                    forward, kp, ki, summary, speed_out, keep)
 
 
 @njit(cache=True, error_model="numpy")
-def _run_alone(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, forward,
+def run_alone(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, forward,
                kp, ki, summary, speed_out, keep):
     """Row 0 of *params* driven as a group of one, no series kept (:func:`run_group`: its steps
     on the trace in the lockstep's first lane), into views of the 1-d *summary* and *speed_out*."""
@@ -547,7 +547,7 @@ def run_one_forward(time_s, dt, target, distance_m, route, params, mspd, mtrq, m
     keep = dt.size < 0                  # False and True as run-time values (see many_flags)
     a, b = N_SUMMARY, N_SUMMARY + N_J2951
     speed = np.empty(target.size)
-    _run_alone(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, not keep,
+    run_alone(dt, target, route, params, mspd, mtrq, meff, mgen, osoc, ov, dsoc, dv, not keep,
                kp, ki, out[:a], speed, keep)
     f0, f1, f2 = road_load_coefficients(p)
     j2951_into(out[a:b], terms, time_s, target, speed, f0, f1, f2, p.mass_kg)

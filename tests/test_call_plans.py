@@ -54,20 +54,34 @@ def test_repeated_calls_equal_the_dispatched_call(car, hwfet, model):
     row = np.empty(plan.row.size)
     dispatcher(*plan.args[:-1], row)
     assert row.tolist() == plan.row.tolist()
-    # and the loop's own call: the row is its output gathered, in the order of the keys
+    # and the loop's own call: the row is its output gathered in the order of the keys, the
+    # computed keys at their slots
     kb = tractive.engine.packing.compiled()
     if model == "forward":
-        out = np.empty(fwd._layout().size)
-        kb.run_one_forward(*plan.args[:-3], out)
-        reader = fwd._layout().summary
-        assert list(again.engine_output) == out[fwd._layout().quality:fwd._layout().lag].tolist()
+        layout = fwd._layout()
+        out = np.empty(layout.size)
+        kb.run_one_forward(*plan.args[:-6], out)
+        reader = layout.summary
+        assert list(again.engine_output) == out[layout.quality:layout.lag].tolist()
     else:
         out = np.empty(kb.N_SUMMARY)
-        kb.run_one(*plan.args[:-2], False, 1.0, 0.0, out, np.empty(hwfet.speed_mps.size),
+        kb.run_one(*plan.args[:-5], False, 1.0, 0.0, out, np.empty(hwfet.speed_mps.size),
                    np.empty((0, kb.N_SERIES)), False)
         reader = tractive.engine.summary.backward_summary()
-    assert row.tolist() == out[reader.order].tolist()
+    s = reader.slots[0]
+    computed = {int(s[k]) for k in ("duration", "consumption_battery", "consumption_grid",
+                                    "trace_met", "soc_start", "target", "missed", "kmh_0",
+                                    "kmh_1")}
+    gathered = [i for i in range(row.size) if i not in computed]
+    assert row[gathered].tolist() == out[reader.order[gathered]].tolist()
     assert again.summary["energy_battery_j"] == out[kb.SUMMARY_INDEX["energy_battery_j"]]
+    d = out[kb.SUMMARY_INDEX["distance_m"]]
+    assert again.summary["consumption_battery_wh_per_km"] == (
+        out[kb.SUMMARY_INDEX["energy_battery_j"]] / 3600.0 / (d / 1000.0))
+    assert again.summary["distance_missed_m"] == hwfet.total_distance_m - d
+    if model == "forward":
+        assert again.summary["max_speed_error_kmh"] == (
+            out[kb.SUMMARY_INDEX["max_speed_error_mps"]] * 3.6)
 
 
 def test_direct_is_the_overload_for_exactly_those_types(hwfet):

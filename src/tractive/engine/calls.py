@@ -121,10 +121,11 @@ def backward_plan(packed: Packed, r: Route, cycle: DriveCycle, key: Any) -> Plan
     """The plan of the backward model's single call
     (:func:`~tractive.engine.kernels.single.backward_row`, its row read by
     :func:`~tractive.engine.summary.backward_summary`)."""
-    order = backward_summary().order
-    row = np.empty(order.size)
+    reader = backward_summary()
+    row = np.empty(reader.order.size)
     args = (r.dt, r.target, r.route, packed.params, packed.mspd, packed.mtrq, packed.meff,
-            packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], order, row)
+            packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], reader.order,
+            reader.slots, r.duration_s, r.total_distance_m, row)
     return Plan(key, direct(single_calls().backward_row, args), args, row, packed, r,
                 {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
 

@@ -283,9 +283,8 @@ def simulate_forward(
     cyc = cycle if isinstance(cycle, DriveCycle) else load_cycle(cycle)
     one = plan(_PLANS, car, cyc, initial_soc, (driver, tolerance), _forward_plan)
     one.call(*one.args)
-    values, r, reader = one.row.tolist(), one.route, _layout().summary
-    summary = reader(values, cyc.name, "forward", one.packed.soc_start, r.duration_s,
-                     r.total_distance_m)
+    values, reader = one.row.tolist(), _layout().summary
+    summary = reader(values, cyc.name, "forward")
     series = Series(None, one.extra, FORWARD_SERIES_KEYS,
                     run=EngineRun(one.packed, cyc, True, one.args[14], one.args[15]))
     return frozen_from_dict(ForwardResult, {
@@ -306,13 +305,13 @@ def _forward_plan(packed: Packed, r: Route, cycle: DriveCycle,
     driver, tolerance = key
     terms, band = _quality_terms(cycle, tolerance)
     layout = _layout()
-    order = layout.summary.order
-    row = np.empty(order.size)
+    reader = layout.summary
+    row = np.empty(reader.order.size)
     args = (r.time_s, r.dt, r.target, r.distance_m, r.route, packed.params, packed.mspd,
             packed.mtrq, packed.meff, packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0],
             DEFAULT_OCV[1], float(driver.proportional_gain_per_s),
             float(driver.integral_gain_per_s2), terms, band, float(tolerance.max_excursion_s),
-            layout.size, order, row)
+            layout.size, reader.order, reader.slots, r.duration_s, r.total_distance_m, row)
     return Plan(key, direct(single_calls().forward_row, args), args, row, packed, r,
                 {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
 
@@ -341,15 +340,16 @@ def _layout() -> _Layout:
              "longest_excursion_s": tolerance + kt.T_LONGEST,
              "tolerance_excursions": tolerance + kt.T_COUNT,
              "max_speed_error_kmh": kb.SUMMARY_INDEX["max_speed_error_mps"]}
-    scaled = [("max_speed_error_kmh", MPS_TO_KMH)]
+    kmh = ["max_speed_error_kmh"]
     for key, i, scale in _j2951_index():
         index[key] = quality + i
         if scale != 1.0:
-            scaled.append((key, scale))
+            if scale != MPS_TO_KMH:
+                raise ValueError(f"{key}: a unit other than km/h from m/s ({scale})")
+            kmh.append(key)
     own = tuple(k for k in FORWARD_SUMMARY_KEYS if k not in SUMMARY_KEYS and k != "model")
     reader = SingleSummary(own, index, tolerance + kt.T_WITHIN,
-                           ints=("tolerance_excursions",), scaled=scaled,
-                           tail=range(quality, lag))
+                           ints=("tolerance_excursions",), kmh=kmh, tail=range(quality, lag))
     return _Layout(size=lag + 1, quality=quality, tolerance=tolerance, lag=lag, summary=reader)
 
 

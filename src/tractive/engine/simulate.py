@@ -131,9 +131,7 @@ def simulate(
     car, cyc = _load(vehicle, cycle)
     one = plan(_PLANS, car, cyc, initial_soc, None, backward_plan)
     one.call(*one.args)
-    r = one.route
-    summary = backward_summary()(one.row.tolist(), cyc.name, "backward", one.packed.soc_start,
-                                 r.duration_s, r.total_distance_m)
+    summary = backward_summary()(one.row.tolist(), cyc.name, "backward")
     series = Series(None, one.extra, run=EngineRun(one.packed, cyc, False, 1.0, 0.0))
     return frozen_from_dict(CycleResult, {"vehicle": car, "cycle": cyc, "summary": summary,
                                           "series": series})

@@ -10,7 +10,6 @@ int, float), for one vehicle (:class:`SingleSummary`) or as columns for many
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from functools import cache
 from typing import Any
@@ -20,7 +19,7 @@ import numpy as np
 from ..cycles import DriveCycle
 from ..errors import InputError
 from ..units import WH_TO_J
-from .packing import compiled
+from .packing import compiled, single_calls
 
 #: The simulation models: the demand of the one engine step.
 MODELS = ("forward", "backward")
@@ -174,9 +173,10 @@ class SingleSummary:
     The call (:mod:`tractive.engine.kernels.single`) gathers into its row, by :attr:`order`,
     every number of the summary in the order of its keys (:data:`SUMMARY_KEYS`, ``model``, then
     the model's own keys), the value that says the trace was met, and then whatever else the
-    caller asks for (*tail*); here the computed keys (duration, consumption per km,
-    ``trace_met``, the start SOC, the target and missed distances) and the types (bool, int,
-    text) are set in place on the row's list and the dict is made in one go.
+    caller asks for (*tail*), and computes in place, at the places :attr:`slots` gives, the keys
+    that are not the engine's (duration, consumption per km, ``trace_met``, the start SOC, the
+    target and missed distances, the km/h values). Here the types (bool, int, text) are set on
+    the row's list and the dict is made in one go.
 
     Parameters
     ----------
@@ -188,15 +188,15 @@ class SingleSummary:
     met : int
         Where it holds the value that says the trace was met: nonzero, or with *met_if_zero*
         zero (``trace_met`` is that and the battery not depleted).
-    ints, scaled : optional
-        Which of *keys* are counts; (key, factor) of those given in another unit.
+    ints, kmh : optional
+        Which of *keys* are counts; which are given in km/h from a value in m/s (two at most).
     tail : sequence of int, optional
         Outputs gathered after the summary's (at :attr:`tail` in the row), left as they are.
     """
 
-    __slots__ = ("ints", "keys", "met_if_zero", "order", "reads", "scaled", "tail")
+    __slots__ = ("bools", "ints", "keys", "model", "order", "slots", "tail")
 
-    #: the keys computed here (their gathered values are placeholders)
+    #: the keys the call computes (their gathered values are placeholders)
     COMPUTED = ("duration_s", "consumption_battery_wh_per_km", "consumption_grid_wh_per_km",
                 "trace_met", "soc_start", "distance_target_m", "distance_missed_m")
     #: the engine's counts among SUMMARY_KEYS
@@ -204,49 +204,45 @@ class SingleSummary:
               "limited_by_traction_steps", "limited_by_brake_traction_steps")
 
     def __init__(self, keys: Sequence[str], index: dict[str, int], met: int, *,
-                 met_if_zero: bool = False, ints: Sequence[str] = (),
-                 scaled: Sequence[tuple[str, float]] = (), tail: Sequence[int] = ()) -> None:
+                 met_if_zero: bool = False, ints: Sequence[str] = (), kmh: Sequence[str] = (),
+                 tail: Sequence[int] = ()) -> None:
         f = compiled().SUMMARY_INDEX
-        self.met_if_zero = met_if_zero
         own = dict(index, trace_miss_steps=f["limited_steps"],
                    trace_miss_time_s=f["limited_time_s"], cycle=0, model=0)
         own.update((k, 0) for k in self.COMPUTED)
         self.keys = (*SUMMARY_KEYS, "model", *keys)
-        slots = {k: i for i, k in enumerate(self.keys)}
+        at = {k: i for i, k in enumerate(self.keys)}
         take = [own.get(k, f.get(k)) for k in self.keys] + [met]
         if None in take:
             raise ValueError(f"SingleSummary: no output for {self.keys[take.index(None)]!r}")
+        if len(kmh) > 2:
+            raise ValueError(f"SingleSummary: at most two km/h values, got {len(kmh)}")
         #: where the row's numbers come from in the call's output (np.intp)
         self.order = np.array([*take, *tail], dtype=np.intp)
         #: where *tail* starts in the row
         self.tail = len(take)
-        self.ints = tuple(slots[k] for k in (*self.COUNTS, *ints))
-        self.scaled = tuple((slots[k], factor) for k, factor in scaled)
-        read = ("distance_m", "energy_battery_j", "energy_grid_j", "battery_depleted",
-                *self.COMPUTED)
-        self.reads = (*(slots[k] for k in read), len(take) - 1, slots["model"])
+        kmh_at = [at[k] for k in kmh] + [-1] * (2 - len(kmh))
+        slots = single_calls().SLOTS
+        #: the places of what the call reads and computes (one record of kernels.single.SLOTS)
+        self.slots = np.array([(
+            at["distance_m"], at["energy_battery_j"], at["energy_grid_j"],
+            at["battery_depleted"], len(take) - 1, int(met_if_zero), at["duration_s"],
+            at["consumption_battery_wh_per_km"], at["consumption_grid_wh_per_km"],
+            at["trace_met"], at["soc_start"], at["distance_target_m"],
+            at["distance_missed_m"], *kmh_at)], dtype=slots)
+        self.ints = tuple(at[k] for k in (*self.COUNTS, *ints))
+        self.bools = (at["battery_depleted"], at["trace_met"])
+        self.model = at["model"]
 
-    def __call__(self, v: list[Any], cycle_name: str, model: str, soc_start: float,
-                 duration_s: float, target_m: float) -> dict[str, Any]:
+    def __call__(self, v: list[Any], cycle_name: str, model: str) -> dict[str, Any]:
         """The summary from *v*, the call's row as a list (changed in place: the summary's
-        values, then the met value and the tail as they were): the cycle's name, the model,
-        the start SOC, the cycle's duration [s] and distance [m] given."""
-        (i_dist, i_bat, i_grid, i_depl, i_dur, i_cbat, i_cgrid, i_met, i_soc, i_target,
-         i_missed, i_source, i_model) = self.reads
-        distance = v[i_dist]
-        if distance > 0.0:
-            v[i_cbat] = v[i_bat] / WH_TO_J / (distance / 1000.0)
-            v[i_cgrid] = v[i_grid] / WH_TO_J / (distance / 1000.0)
-        else:
-            v[i_cbat] = v[i_cgrid] = math.nan
-        depleted = v[i_depl] = v[i_depl] != 0.0
-        v[i_met] = (v[i_source] != 0.0) is not self.met_if_zero and not depleted
-        v[0], v[i_model], v[i_soc], v[i_dur] = cycle_name, model, soc_start, duration_s
-        v[i_target], v[i_missed] = target_m, target_m - distance
+        values, then the met value and the tail as they were), with the cycle's name and the
+        model."""
+        v[0], v[self.model] = cycle_name, model
+        for i in self.bools:
+            v[i] = v[i] != 0.0
         for i in self.ints:
             v[i] = int(v[i])
-        for i, factor in self.scaled:
-            v[i] *= factor
         return dict(zip(self.keys, v, strict=False))   # (the met value and the tail: left)
 
 

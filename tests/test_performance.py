@@ -286,6 +286,68 @@ def test_a_battery_without_the_run_s_kinetic_energy_gives_no_time():
     assert tractive.performance(lec).summary["time_0_60_mph_s"] is not None
 
 
+def _with_window(car, energy_j):
+    """*car* with its usable energy set so that its window from the start holds *energy_j*,
+    its battery's resistance kept (a smaller pack would derive a larger one)."""
+    from tractive.studies.performance import window_energy_j
+
+    full = window_energy_j(car)
+    return car.with_updates({"battery.usable_energy_kwh":
+                             car.battery.usable_energy_kwh * energy_j / full,
+                             "battery.internal_resistance_ohm": car.battery.resistance_ohm})
+
+
+def test_a_battery_without_the_run_s_chemical_energy_gives_no_time():
+    """The window must hold what the run takes from the battery, not only its kinetic energy:
+    for the lecture car 0–100 km/h adds ½·m_eq·v² = 595.0 kJ, its shaft energy is 669.1 kJ
+    (the resistances too) and its chemical energy 786.0 kJ (the motor's losses, the
+    auxiliaries, the battery's own loss): a window of 1.15 × 595 kJ gave a time before, and
+    no car can make the run on it."""
+    from tractive.studies.performance import (
+        full_throttle,
+        performance_vehicle,
+        run_battery_energy_j,
+        window_energy_j,
+    )
+
+    lec = performance_vehicle(tractive.load_vehicle("lecture"))
+    v1 = 100.0 / 3.6
+    kinetic = 0.5 * lec.equivalent_mass_kg * v1**2
+    assert kinetic == pytest.approx(595004.4, rel=1e-6)
+    run = full_throttle(lec, target_mps=v1, n_points=401)
+    need = run_battery_energy_j(lec, run, 0.0)
+    assert float(run.energy_motor_j[-1]) == pytest.approx(669127.3, rel=1e-6)
+    assert need == pytest.approx(786.0e3, rel=1e-3)
+    short = _with_window(lec, 1.15 * kinetic)
+    assert window_energy_j(short) == pytest.approx(1.15 * kinetic, rel=1e-9)
+    s = tractive.performance(short).summary
+    assert s["time_0_100_kmh_s"] is None and s["quarter_mile_s"] is None
+    # 0–60 mph adds 555 kJ of kinetic energy, under the window too, but takes more than it
+    run60 = full_throttle(short, target_mps=60 * 0.44704, n_points=401)
+    assert 0.5 * lec.equivalent_mass_kg * (60 * 0.44704) ** 2 < window_energy_j(short)
+    assert run_battery_energy_j(short, run60, 0.0) > window_energy_j(short)
+    assert s["time_0_60_mph_s"] is None
+    half = _with_window(lec, 1.05 * run_battery_energy_j(short, run60, 0.0))
+    assert tractive.performance(half).summary["time_0_60_mph_s"] is not None
+    enough = _with_window(lec, 1.05 * need)
+    assert tractive.performance(enough).summary["time_0_100_kmh_s"] == pytest.approx(
+        tractive.performance(lec).summary["time_0_100_kmh_s"], rel=1e-9)
+
+
+def test_a_lossless_run_takes_its_shaft_energy_from_the_battery():
+    """With no motor loss, no auxiliaries and no battery resistance the chemical energy is the
+    shaft energy integrated with the motion (the trapezoid on 401 samples to 1e-5)."""
+    from tractive.studies.performance import full_throttle, run_battery_energy_j
+
+    lossless = tractive.load_vehicle("lecture").with_updates({
+        "motor.losses.copper_loss_w_per_nm": 0.0, "motor.losses.iron_fraction": 0.0,
+        "motor.losses.windage_fraction": 0.0, "motor.losses.constant_loss_w_per_nm": 0.0,
+        "auxiliary.power_w": 0.0, "battery.internal_resistance_ohm": 0.0})
+    run = full_throttle(lossless, target_mps=100.0 / 3.6, n_points=401)
+    assert run_battery_energy_j(lossless, run, 0.0) == pytest.approx(
+        float(run.energy_motor_j[-1]), rel=1e-5)
+
+
 def test_the_speed_limiter_bounds_grades_at_speed_and_sizing(cli, tmp_path):
     """The Bolt's limiter holds it at 146.5 km/h: no grade can be held at 150 km/h, and no motor
     sizing takes it past that; at exactly the limiter's speed the car holds it (a cruise at its

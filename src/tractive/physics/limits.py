@@ -38,6 +38,7 @@ from .powertrain import (
     COPPER_LOSS_W_PER_NM,
     IRON_FRACTION,
     WINDAGE_FRACTION,
+    battery_current,
     loss_coefficients,
     map_motor_loss,
     motor_loss,
@@ -122,6 +123,7 @@ class WheelForceBounds:
         soc_points, volts = bat.ocv_curve
         ocv = float(open_circuit_voltage(bat.start_soc, soc_points, volts))
         r = bat.resistance_ohm
+        self.ocv_v, self.resistance_ohm = ocv, r
         self.p_avail = min(bat.max_discharge_power_w, ocv * ocv / (4.0 * r) * (1 - 1e-9)
                            if r > 0 else math.inf)
         if bat.start_soc <= bat.soc_min:    # the window's bottom: no traction power (P_SOC = 0)
@@ -149,6 +151,18 @@ class WheelForceBounds:
 
     def _bus(self, torque: Array, w: Array) -> Array:
         return torque * w + self._loss(torque, w) + self.aux
+
+    def chemical_power_w(self, torque_nm: ArrayLike, speed_radps: ArrayLike) -> Array:
+        r"""The battery's chemical power with the motor at a shaft torque and speed [W]: the bus
+        power P = T·ω + P_loss(T, ω) + P_aux drawn at the starting OCV through the internal
+        resistance (:func:`tractive.physics.powertrain.battery_current`),
+
+        .. math:: P_{chem} = V_{oc}\,I,\qquad I = \frac{2P}{V_{oc} + \sqrt{V_{oc}^2 - 4RP}}
+        """
+        t = np.asarray(torque_nm, dtype=float)
+        w = np.asarray(speed_radps, dtype=float)
+        current, _ok = battery_current(self._bus(t, w), self.ocv_v, self.resistance_ohm)
+        return self.ocv_v * current
 
     def battery_torque(self, w: Array, t_env: Array) -> Array:
         """The most torque in [0, T_max] within the battery's power [N·m]: in closed form for the

@@ -319,7 +319,8 @@ class PerformanceResult(Result):
         ``time_0_100_kmh_s``, ``top_speed_kmh``, ``max_start_grade_percent`` (docs/interface.md) and
         more, unit-suffixed; a time is None when the car never reaches that speed, or when its
         battery (from its starting SOC down to SOC_min, :func:`window_energy_j`) holds less than
-        the kinetic energy the run adds, ½·m_eq·(v_1² − v_0²).
+        the run takes from it (:func:`run_battery_energy_j`: the motor's shaft energy, its losses,
+        the auxiliaries and the battery's own loss).
     run : MotionResult
         The full-throttle run from rest (to 100 km/h, or as near the top speed as it gets).
     diagram_grades_percent : tuple of float
@@ -423,6 +424,34 @@ def window_energy_j(vehicle: Vehicle) -> float:
                                               *curve) / full
 
 
+#: Samples of a run whose battery energy is integrated (:func:`run_battery_energy_j`): the
+#: trapezoid's error on a full-throttle run is then well under 0.1 %.
+_ENERGY_POINTS = 401
+
+
+def run_battery_energy_j(vehicle: Vehicle, run: MotionResult, wind_speed_mps: float) -> float:
+    r"""The chemical energy a full-throttle *run* takes from the battery [J]:
+    :math:`\int P_{chem}\,dt` over the run's samples (trapezoid), P_chem the battery's chemical
+    power for the motor's torque and speed at each sample, its losses and the auxiliaries
+    (:meth:`tractive.physics.limits.WheelForceBounds.chemical_power_w`, at the starting OCV)."""
+    bounds = WheelForceBounds(vehicle, wind_speed_mps)
+    power = bounds.chemical_power_w(run.motor_torque_nm, run.speed_mps * bounds.w_per_v)
+    return float(np.trapezoid(power, run.time_s))
+
+
+def _battery_lasts(vehicle: Vehicle, run: MotionResult, wind: float, again: Any) -> bool:
+    """Whether the battery's window (:func:`window_energy_j`) holds what *run* (a run of two
+    samples) takes from it: at once where the battery's most chemical power for the whole run
+    fits, else integrated over the run made again with more samples (``again(n_points)``)."""
+    window = window_energy_j(vehicle)
+    bounds = WheelForceBounds(vehicle, wind)
+    p_max = bounds.p_avail
+    most = (p_max * run.duration_s * 2.0 if math.isfinite(p_max) else math.inf)  # V·I ≤ 2·P_term
+    if window >= most:
+        return True
+    return run_battery_energy_j(vehicle, again(_ENERGY_POINTS), wind) <= window
+
+
 def _time_between(vehicle: Vehicle, v0: float, v1: float, top: float, theta: float,
                   wind: float) -> float | None:
     if v1 >= top * (1 - 1e-9):
@@ -430,9 +459,15 @@ def _time_between(vehicle: Vehicle, v0: float, v1: float, top: float, theta: flo
     # the battery cannot give even the kinetic energy the run adds (every loss is on top of it)
     if window_energy_j(vehicle) < 0.5 * vehicle.equivalent_mass_kg * (v1 * v1 - v0 * v0):
         return None
-    run = full_throttle(vehicle, initial_mps=v0, target_mps=v1, grade_rad=theta,
-                        wind_speed_mps=wind, n_points=2)
-    return run.duration_s if run.ended_by == "target speed" else None
+
+    def again(n_points: int) -> MotionResult:
+        return full_throttle(vehicle, initial_mps=v0, target_mps=v1, grade_rad=theta,
+                             wind_speed_mps=wind, n_points=n_points)
+
+    run = again(2)
+    if run.ended_by != "target speed" or not _battery_lasts(vehicle, run, wind, again):
+        return None
+    return run.duration_s
 
 
 def performance(
@@ -480,10 +515,14 @@ def performance(
     t100 = _time_between(car, 0.0, kmh100, v_top, theta, wind)
     t60 = _time_between(car, 0.0, mph60, v_top, theta, wind)
     t80_120 = _time_between(car, 80.0 * KMH_TO_MPS, 120.0 * KMH_TO_MPS, v_top, theta, wind)
-    quarter = full_throttle(car, distance_m=QUARTER_MILE_M, grade_rad=theta,
-                            wind_speed_mps=wind, n_points=2)
-    reached = quarter.ended_by == "distance" and window_energy_j(car) >= 0.5 * (
+    def quarter_run(n_points: int) -> MotionResult:
+        return full_throttle(car, distance_m=QUARTER_MILE_M, grade_rad=theta,
+                             wind_speed_mps=wind, n_points=n_points)
+
+    quarter = quarter_run(2)
+    reached = (quarter.ended_by == "distance" and window_energy_j(car) >= 0.5 * (
         car.equivalent_mass_kg * float(quarter.speed_mps[-1]) ** 2)
+        and _battery_lasts(car, quarter, wind, quarter_run))
     run_target = kmh100 if t100 is not None else 0.98 * v_top
     run = full_throttle(car, target_mps=run_target, grade_rad=theta, wind_speed_mps=wind)
     start, start_by = max_start_grade(car)

@@ -162,6 +162,19 @@ class DriveCycle:
         object.__setattr__(self, "name", str(self.name))
         object.__setattr__(self, "provenance", str(self.provenance))
 
+    def __reduce__(self) -> tuple[type[DriveCycle], tuple[Any, ...]]:
+        """Copy and pickle through the constructor (:func:`copy.copy`, :func:`copy.deepcopy`,
+        :mod:`pickle`), so that a copy is validated and its arrays are read-only like these.
+
+        Returns
+        -------
+        tuple
+            The class and its arguments: ``time_s`` [s], ``speed_mps`` [m/s], ``grade`` [-],
+            ``name``, ``provenance`` (the cached derived values are computed again on use).
+        """
+        return (type(self), (self.time_s, self.speed_mps, self.grade, self.name,
+                             self.provenance))
+
     # ---- construction helpers -------------------------------------------------------------
 
     @classmethod

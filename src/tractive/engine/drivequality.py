@@ -350,7 +350,8 @@ class TraceTolerance:
     def __post_init__(self) -> None:
         for name in ("speed_mps", "time_s", "max_excursion_s"):
             value = getattr(self, name)
-            require(isinstance(value, (int, float)) and math.isfinite(value) and value >= 0,
+            require(isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and math.isfinite(value) and value >= 0,
                     f"tolerance.{name}", value, "a finite value ≥ 0")
 
 

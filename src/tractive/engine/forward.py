@@ -140,9 +140,11 @@ class DriverModel:
 
     def __post_init__(self) -> None:
         kp, ki = self.proportional_gain_per_s, self.integral_gain_per_s2
-        require(isinstance(kp, (int, float)) and math.isfinite(kp) and kp > 0,
+        require(isinstance(kp, (int, float)) and not isinstance(kp, bool)
+                and math.isfinite(kp) and kp > 0,
                 "driver.proportional_gain_per_s", kp, "a finite gain > 0 1/s")
-        require(isinstance(ki, (int, float)) and math.isfinite(ki) and ki >= 0,
+        require(isinstance(ki, (int, float)) and not isinstance(ki, bool)
+                and math.isfinite(ki) and ki >= 0,
                 "driver.integral_gain_per_s2", ki, "a finite gain ≥ 0 1/s²")
 
 

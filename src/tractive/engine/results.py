@@ -32,6 +32,9 @@ _LIMIT_COLUMNS = frozenset({"force_drive_limit_n", "force_brake_limit_n",
 class Series(Mapping[str, np.ndarray]):
     """The per-sample time series of a simulation, as a read-only mapping of name to array.
 
+    Every array it returns is read-only (writing one raises ValueError), whether or not the
+    table's limit columns are filled yet.
+
     The engine writes every quantity of a step into one row of a table; the arrays are views of
     its columns (row 0 is the cycle's first sample, row j + 1 the sample that ends step j).
     *keys* are the names it offers, in order; *extra* the arrays that are not columns of the
@@ -72,12 +75,17 @@ class Series(Mapping[str, np.ndarray]):
 
     def __getitem__(self, key: str) -> np.ndarray:
         if key in self._extra:
-            return self._extra[key]
+            return _read_only(self._extra[key])
         if key not in self._keys:
             raise KeyError(key)
         if key in _LIMIT_COLUMNS:
-            return self.table()[:, compiled().SERIES_INDEX[key]]
-        return self._rows()[:, compiled().SERIES_INDEX[key]]
+            column = self.table()[:, compiled().SERIES_INDEX[key]]
+        else:
+            column = self._rows()[:, compiled().SERIES_INDEX[key]]
+        # a view of the table, which stays writable until its limit columns are filled: the
+        # view itself is read-only, and sees the filled values (the fill writes the table)
+        column.flags.writeable = False
+        return column
 
     def table(self) -> np.ndarray:
         """Every row the engine writes, one column per name of
@@ -96,6 +104,16 @@ class Series(Mapping[str, np.ndarray]):
 
     def __len__(self) -> int:
         return len(self._keys)
+
+
+def _read_only(arr: np.ndarray) -> np.ndarray:
+    """*arr* if it is read-only, else a read-only view of it (the same memory; its owner may
+    still write it)."""
+    if not isinstance(arr, np.ndarray) or not arr.flags.writeable:
+        return arr
+    view = arr.view()
+    view.flags.writeable = False
+    return view
 
 
 def energy_breakdown(summary: Mapping[str, Any]) -> dict[str, float]:

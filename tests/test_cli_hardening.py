@@ -297,3 +297,22 @@ def test_the_python_api_s_trade_off_checks_the_scheduler_address():
 
     with pytest.raises(InputError, match="--scheduler"):
         connect("foo")
+
+
+# ---- a value click cannot parse, an output under a file ---------------------------------------
+
+@pytest.mark.parametrize("args, typed", [
+    (("effort", "--speed-max-kmh", "abc"), "'abc'"),
+    (("effort", "--step-kmh=1,5"), "'1,5'"),
+    (("accel", "--target-kmh", "fast"), "'fast'"),
+])
+def test_a_value_that_is_not_a_number_is_quoted(in_tmp, args, typed):
+    """click names the option it could not parse; the message names the value as typed too."""
+    line = refused(*args, fragments=(typed, "valid number"))
+    assert line.count("error:") == 1
+
+
+def test_an_output_under_a_file_says_the_file_is_not_a_folder(in_tmp):
+    (in_tmp / "car.toml").write_text("mass_kg = 1500\n")
+    line = refused("effort", "--csv", "car.toml/x.csv", fragments=("'car.toml' is not a folder",))
+    assert "does not exist" not in line

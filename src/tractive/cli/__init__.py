@@ -68,7 +68,9 @@ def _main(argv: list[str] | None) -> None:
             ctx = getattr(exc, "ctx", None)
             sys.stderr.write((ctx.get_help() if ctx is not None else "") + "\n")
             sys.exit(2)
-        if "UsageError" in kinds or "BadParameter" in kinds:
+        if "BadParameter" in kinds:
+            _fail(_bad_parameter(exc, sys.argv[1:] if argv is None else argv), 2)
+        if "UsageError" in kinds:
             _fail(exc.format_message().replace("\n", " "), 2)  # type: ignore[attr-defined]
         if "Abort" in kinds:
             _fail("aborted", INTERRUPTED)
@@ -93,6 +95,25 @@ def _exit_status(returned: object) -> int:
     if isinstance(returned, int) and not isinstance(returned, bool):
         return returned
     return 0
+
+
+def _bad_parameter(exc: Exception, argv: list[str]) -> str:
+    """click's message for a value it could not parse, with the value as typed: "Invalid value
+    for '--step-kmh' = '1,5': Input should be a valid number, …" (click names the option, not
+    the value)."""
+    message = exc.format_message().replace("\n", " ")  # type: ignore[attr-defined]
+    opts = getattr(getattr(exc, "param", None), "opts", None) or ()
+    for i, arg in enumerate(argv):
+        for opt in opts:
+            if arg == opt and i + 1 < len(argv):
+                value = argv[i + 1]
+            elif arg.startswith(opt + "="):
+                value = arg[len(opt) + 1:]
+            else:
+                continue
+            head, sep, rest = message.partition(": ")
+            return f"{head} = {value!r}{sep}{rest}" if sep else f"{message} (got {value!r})"
+    return message
 
 
 def _fail(message: str, code: int) -> None:

@@ -147,6 +147,8 @@ def check_output_path(path: str | os.PathLike[str], suffixes: tuple[str, ...], o
         )
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
+        if parent.exists():
+            raise InputError(f"{option} {shown}: {show_path(parent)} is not a folder")
         raise InputError(f"{option} {shown}: folder {show_path(parent)} does not exist")
     if p.is_dir():
         raise InputError(f"{option} {shown}: is a folder, expected a file name")

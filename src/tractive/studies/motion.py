@@ -32,6 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import InputError, fmt, require
 from ..outputs.axes import three_axes
 from ..outputs.result import Result
+from ..physics import traction
+from ..physics.climate import charge_power_factor, hot_power_factor
 from ..physics.drivetrain import (
     max_motor_torque,
     motor_speed,
@@ -39,12 +41,14 @@ from ..physics.drivetrain import (
     tractive_force_from_motor_torque,
     wheel_speed,
 )
-from ..physics.limits import WheelForceBounds, check_wind_speed
+from ..physics.limits import WheelForceBounds, check_wind_speed, start_temperature_c
+from ..physics.powertrain import map_motor_loss, motor_loss
 from ..physics.resistance import ResistiveForces, resistance_params, resistive_forces
-from ..units import MPS_TO_KMH
+from ..units import MPS_TO_KMH, RPM_TO_RADPS
 from ..vehicle.params import Vehicle, check_vehicle
 
-__all__ = ["FULL_THROTTLE", "MotionResult", "TorqueTable", "simulate_effort"]
+__all__ = ["FULL_THROTTLE", "MotionResult", "TorqueTable", "braking_grip_n", "charge_limit_w",
+           "regen_power_w", "simulate_effort"]
 
 Array = NDArray[np.float64]
 
@@ -247,6 +251,71 @@ def _effort_function(value: Effort | TorqueTable, name: str) -> Callable[[float,
     return lambda t, v: constant
 
 
+def braking_grip_n(vehicle: Vehicle, speed_mps: ArrayLike, grade_rad: ArrayLike = 0.0,
+                   wind_speed_mps: float | None = None) -> Array:
+    r"""The most braking force B = −F_TE at the wheels before the driven tyres slide [N] ≥ 0.
+
+    Braking is accelerating backward: this is
+    :func:`tractive.physics.traction.traction_limited_force` of the mirrored car (F_res, F_AD and
+    θ of the other sign, the load moving the other way: a front-driven car's front axle gains
+    it), the B that solves B − m_drv(B + F_res)/m_eq = μ·N_d(a) with a = −(B + F_res)/m_eq.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    speed_mps, grade_rad : array_like
+        v [m/s] ≥ 0 and θ [rad], uphill positive.
+    wind_speed_mps : float, optional
+        Headwind [m/s]; the vehicle's when omitted.
+
+    Returns
+    -------
+    ndarray
+        B_max [N] at each speed.
+    """
+    wind = vehicle.environment.wind_speed_mps if wind_speed_mps is None else wind_speed_mps
+    res = resistive_forces(resistance_params(vehicle), speed_mps, grade_rad,
+                           check_wind_speed(float(wind)))
+    lay, body = traction.drive_layout(vehicle), vehicle.body
+    return traction.traction_limited_force(
+        vehicle.tires.friction_coefficient, vehicle.mass_kg, vehicle.equivalent_mass_kg,
+        traction.DriveLayout(lay.static_fraction, -lay.transfer_sign), body.cg_height_m,
+        body.wheelbase_m, -res.total_n, -np.asarray(grade_rad, dtype=float), -res.aero_n,
+        vehicle.environment.gravity_mps2, traction.vehicle_driven_rotating_mass(vehicle))
+
+
+def charge_limit_w(vehicle: Vehicle) -> float:
+    """The most power the battery takes at the start [W]: ``battery.max_charge_power_w``, and with
+    its temperature model on at most f_c·rate·E_usable, f_c the lesser of the cold and the hot
+    pack's shares at its starting temperature (as the engine bounds regeneration)."""
+    bat, bt, t0 = vehicle.battery, vehicle.battery_thermal, start_temperature_c(vehicle)
+    if not bt.enabled:
+        return float(bat.max_charge_power_w)
+    share = min(float(charge_power_factor(t0, bt.charge_zero_c, bt.charge_full_c)),
+                float(hot_power_factor(t0, bt.derate_start_c, bt.max_temperature_c)))
+    return min(float(bat.max_charge_power_w), bt.max_charge_c_rate * bat.usable_energy_kwh * 1e3
+               * share)
+
+
+def regen_power_w(vehicle: Vehicle, torque_nm: ArrayLike, speed_radps: ArrayLike) -> Array:
+    r"""The electrical power a motor generating at a shaft torque T [N·m] < 0 and speed ω [rad/s]
+    returns [W]: P = −T·ω − P_loss(T, ω), its shaft power less its losses (loss model or
+    efficiency map); 0 where T ≥ 0. The auxiliaries are not netted off: they may be off, and
+    :func:`charge_limit_w` must hold all the same."""
+    t, w = np.asarray(torque_nm, dtype=float), np.asarray(speed_radps, dtype=float)
+    mot, emap = vehicle.motor, vehicle.motor.efficiency_map
+    if emap is None:
+        lo = mot.effective_losses
+        loss = motor_loss(t, w, mot.peak_torque_nm, mot.peak_power_w, mot.max_speed_radps,
+                          lo.copper_loss_w_per_nm, lo.iron_fraction, lo.windage_fraction,
+                          lo.constant_loss_w_per_nm)
+    else:
+        loss = map_motor_loss(t, w, np.asarray(emap.speed_rpm) * RPM_TO_RADPS, emap.torque_nm,
+                              emap.efficiency, emap.generating_efficiency)
+    return np.where(t < 0.0, -t * w - loss, 0.0)
+
+
 def simulate_effort(
     vehicle: Vehicle,
     *,
@@ -299,9 +368,11 @@ def simulate_effort(
         Stop at this time [s] at the latest.
     envelope : {"check", "clip", "ignore"}, optional
         What to do with a motor torque outside ±T_max(ω): raise :class:`InputError` saying when
-        and at what speed (default; a driving force beyond the driven tyres' grip or what the
-        battery's power drives raises too), limit it to the envelope (as a motor controller
-        would), or allow it.
+        and at what speed (default; so do a driving force beyond the driven tyres' grip or what
+        the battery's power drives, a braking force beyond their grip while braking
+        (:func:`braking_grip_n`), a regeneration beyond the charge limit (:func:`charge_limit_w`)
+        and a driving torque above the speed limiter), limit it to the envelope (as a motor
+        controller would), or allow it (the car's limits unchecked).
     n_points : int, optional
         Points of the uniform output grid (the end point is the event).
     rtol, atol : float, optional
@@ -476,6 +547,8 @@ def simulate_effort(
         _check_envelope(check_t, check_v, [e[0] for e in efforts], limit)
         _check_car(check_t, check_v, np.array([e[2] for e in efforts]),
                    bounds.limits(check_v, grade_rad))
+        _check_braking(vehicle, check_t, check_v, np.array([e[0] for e in efforts]),
+                       np.array([e[2] for e in efforts]), grade_rad, wind)
     res = resistive_forces(params, v, grade_rad, wind)
     accel = (force - res.total_n) / meq
     accel = np.where((v <= 0.0) & (accel < 0.0), 0.0, accel)
@@ -503,6 +576,31 @@ def _check_car(t: Array, v: Array, force: Array, lim: Any) -> None:
         raise InputError(
             f"tractive force {force[i]:.4g} N at t = {t[i]:.4g} s, {v[i] * MPS_TO_KMH:.4g} "
             f"km/h: beyond {name} (at most {float(bound[i]):.4g} N there); lower the effort")
+
+
+def _check_braking(car: Vehicle, t: Array, v: Array, torque: Array, force: Array,
+                   grade_rad: float, wind: float) -> None:
+    """Raise at the first point of the run with a braking force beyond :func:`braking_grip_n`, a
+    regeneration beyond :func:`charge_limit_w`, or a driving torque above the speed limiter."""
+    w = v * car.drivetrain.gear_ratio / car.tires.wheel_radius_m
+    regen = regen_power_w(car, torque, w)
+    grip = braking_grip_n(car, v, grade_rad, wind) if (force < 0).any() else np.inf
+    v_lim = car.speed_limit_mps if car.speed_limit_mps < car.top_motor_speed_limited_mps else None
+    for bad, text in (
+            ((force < 0) & (-force > grip * (1 + 1e-9) + 1e-9), lambda i: (
+                f"tractive force {force[i]:.4g} N (braking): beyond the driven tyres' grip "
+                f"while braking (at most {grip[i]:.4g} N there)")),
+            (regen > charge_limit_w(car) * (1 + 1e-9) + 1e-9, lambda i: (
+                f"motor torque {torque[i]:.4g} N·m: regenerates {regen[i] / 1e3:.4g} kW, beyond "
+                f"the battery's charge limit ({charge_limit_w(car) / 1e3:.4g} kW)")),
+            ((torque > 0) & (v > (v_lim or np.inf) * (1 + 1e-9)), lambda i: (
+                f"motor torque {torque[i]:.4g} N·m: above the car's speed limiter (drivetrain."
+                f"max_vehicle_speed_kmh = {car.drivetrain.max_vehicle_speed_kmh:g} km/h)"))):
+        if bad.any():
+            order = np.argsort(t)
+            i = order[np.argmax(bad[order])]
+            raise InputError(f"{text(i)} at t = {t[i]:.4g} s, {v[i] * MPS_TO_KMH:.4g} km/h; "
+                             "lower the effort")
 
 
 def _check_envelope(t: ArrayLike, v: ArrayLike, torque: list[float], limit) -> None:

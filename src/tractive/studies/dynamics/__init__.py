@@ -55,9 +55,10 @@ The package's modules follow those layers: :mod:`~tractive.studies.dynamics.clos
 v(t), s(t), times and distances), :mod:`~tractive.studies.dynamics.power` (powers and energies),
 :mod:`~tractive.studies.dynamics.constant_effort` (:func:`road_load_quadratic`,
 :class:`ConstantEffort`), :mod:`~tractive.studies.dynamics.accel` (:func:`accelerate`,
-:func:`coastdown`, :class:`AccelResult`) and :mod:`~tractive.studies.dynamics.study`
-(:func:`accel_study`, :class:`AccelStudy`). Every public name is importable from
-:mod:`tractive.studies.dynamics` itself.
+:func:`coastdown`, :class:`AccelResult`; the car's limits beyond the motor's envelope it checks
+are :mod:`~tractive.studies.dynamics.car_limits`) and :mod:`~tractive.studies.dynamics.study`
+(:func:`accel_study`, :class:`AccelStudy`). Every public name but the checks of ``car_limits``
+is importable from :mod:`tractive.studies.dynamics` itself.
 """
 
 from __future__ import annotations

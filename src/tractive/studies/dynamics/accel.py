@@ -1,10 +1,12 @@
 r"""Constant-torque runs of a vehicle: :func:`accelerate`, :func:`coastdown` and their
 :class:`AccelResult` (layer 3 of :mod:`tractive.studies.dynamics`).
 
-The orchestration checks that the run is possible (the motor's envelope, the terminal speed, a
-torque that moves the car off) and says plainly why not; the result gives the summary of
-``tractive accel``, the time series, a table and the lecture's figures, and the same run
-integrated numerically (:func:`tractive.studies.motion.simulate_effort`) for comparison.
+The orchestration checks that the run is possible (the motor's envelope and the speed limiter,
+the terminal speed, a torque that moves the car off, the tyres' grip driving and braking, the
+battery's power, its charge limit and the energy of its window) and says plainly why not; the
+result gives the summary of ``tractive accel``, the time series, a table and the lecture's
+figures, and the same run integrated numerically
+(:func:`tractive.studies.motion.simulate_effort`) for comparison.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from ...physics.resistance import resistive_forces
 from ...presentation import echo
 from ...units import KMH_TO_MPS, MPS_TO_KMH
 from ...vehicle.params import Vehicle, check_vehicle
+from .car_limits import check_braking, check_energy, check_limiter
 from .constant_effort import ConstantEffort
 from .power import motor_energy, motor_power
 
@@ -402,7 +405,10 @@ def accelerate(
         Bad values; or a physically impossible run, said plainly: a target at or beyond the
         terminal speed (its value in km/h), too little torque to move off (the torque needed), a
         torque above the motor's envelope, the tyres' grip or the battery's power somewhere in
-        the run (from which speed), a tailwind
+        the run (from which speed), a driving torque above the speed limiter
+        (``drivetrain.max_vehicle_speed_kmh``), a braking torque beyond the driven tyres' grip
+        while braking or whose regeneration is beyond the battery's charge limit, a run that takes
+        more chemical energy than the battery's window holds (where it runs out), a tailwind
         faster than the car (outside the closed form: use
         :func:`tractive.studies.motion.simulate_effort`).
     """
@@ -430,7 +436,9 @@ def accelerate(
                 "motor torque (N·m)", motor_torque_nm, "a finite number")
         torque = float(motor_torque_nm)
     _check_envelope(vehicle, torque, top)
+    check_limiter(vehicle, torque, v0, target)
     _check_car(vehicle, torque, min(target, v0), top, grade_rad)
+    check_braking(vehicle, torque, min(target, v0), top, grade_rad, target < v0)
     wind = vehicle.environment.wind_speed_mps
     if min(target, v0) + wind < 0:
         raise InputError(
@@ -448,6 +456,7 @@ def accelerate(
     _check_reachable(vehicle, motion, torque, target, grade_rad)
     t_f = float(motion.time_to_speed(target))
     s_f = float(motion.distance_to_speed(target))
+    check_energy(vehicle, motion, torque, target, t_f)
     return AccelResult(vehicle, motion, torque, float(grade_rad), target, t_f, s_f, default)
 
 

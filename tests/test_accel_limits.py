@@ -249,3 +249,23 @@ def test_lecture_runs_are_unchanged():
     assert accelerate(car).time_to_target_s == pytest.approx(13.4771, abs=1e-4)
     assert accelerate(car, -127.0, target_mps=V10, initial_mps=V100).time_to_target_s \
         == pytest.approx(9.5547, abs=1e-4)
+
+
+def test_full_throttle_is_held_at_the_top_speed_without_chattering():
+    """At the motor's top speed (the lecture car: ω_max·r/G = 1256.6·0.3/8.5 = 44.35 m/s,
+    159.7 km/h) the envelope ends; full throttle is held there by a limiter (the force only
+    balances the resistance), as at a speed limiter (the Bolt's 146.5 km/h). Before, the
+    integration chattered at the envelope's end and an hour's run never returned."""
+    from tractive.studies.motion import simulate_effort
+
+    car = load_vehicle(None)
+    run = simulate_effort(car, motor_torque_nm="full")          # t_max_s: an hour
+    assert run.ended_by == "time limit" and run.duration_s == 3600.0
+    assert run.speed_mps.max() == pytest.approx(car.speed_limit_mps, rel=1e-12)
+    assert car.speed_limit_mps * 3.6 == pytest.approx(159.67, abs=0.01)
+    assert run.n_evaluations < 20000
+    bolt = load_vehicle("chevrolet_bolt_2020")
+    held = simulate_effort(bolt, motor_torque_nm="full", t_max_s=60.0)
+    assert held.speed_mps.max() * 3.6 == pytest.approx(146.5, rel=1e-12)
+    assert simulate_effort(car, motor_torque_nm="full", target_mps=100 / 3.6).duration_s == \
+        pytest.approx(8.256, abs=1e-3)

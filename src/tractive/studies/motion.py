@@ -442,9 +442,13 @@ def simulate_effort(
     full = isinstance(motor_torque_nm, str) and motor_torque_nm.strip().lower() == FULL_THROTTLE
     bounds = (WheelForceBounds(vehicle, check_wind_speed(wind))  # the car's: full, the checks
               if full or envelope == "check" else None)
+    # full throttle: at the car's top speed a limiter holds it (the speed is capped there, the
+    # force only balances the resistance: no chattering at the envelope's end)
+    v_cap = vehicle.speed_limit_mps if full else math.inf
     if full:   # the most force the envelope, the battery and the driven tyres give
         def requested(t, v):
-            return float(bounds.limits(v, grade_rad).max_n)
+            f = float(bounds.limits(v, grade_rad).max_n)
+            return min(f, float(resistance_at(v).total_n)) if v >= v_cap else f
         by_torque = False
     elif motor_torque_nm is not None:
         requested = _effort_function(motor_torque_nm, "motor_torque_nm")
@@ -472,10 +476,10 @@ def simulate_effort(
         return tq, applied, force
 
     def rhs(t: float, y: Array) -> list[float]:
-        v = max(float(y[0]), 0.0)
+        v = min(max(float(y[0]), 0.0), v_cap)
         _, tq, force = torque_and_force(t, v)
         res = float(resistance_at(v).total_n)
-        a = (force - res) / meq
+        a = (force - res) / meq if v < v_cap else min((force - res) / meq, 0.0)
         if y[0] <= 0.0 and a < 0.0:
             a = 0.0  # held at standstill
         return [a, v, force * v, tq * float(omega(v)), res * v]
@@ -520,27 +524,21 @@ def simulate_effort(
         t_end, ended_by = min(hit)
     t = np.linspace(0.0, t_end, n_points)
     y = sol.sol(t)
-    if ended_by == "target speed":
-        y[0, -1] = float(target_mps)
-    elif ended_by == "distance":
-        y[1, -1] = float(distance_m)
-    elif ended_by == "standstill":
-        y[0, -1] = 0.0
-    v = np.maximum(y[0], 0.0)
-
-    tq_req = np.empty_like(t)
-    tq_app = np.empty_like(t)
-    force = np.empty_like(t)
+    ends = {"target speed": (0, target_mps), "distance": (1, distance_m), "standstill": (0, 0)}
+    if ended_by in ends:
+        y[ends[ended_by][0], -1] = float(ends[ended_by][1])
+    v = np.clip(y[0], 0.0, v_cap)
+    tq_req, tq_app, force = np.empty_like(t), np.empty_like(t), np.empty_like(t)
     for i, (ti, vi) in enumerate(zip(t, v, strict=True)):
         tq_req[i], tq_app[i], force[i] = torque_and_force(float(ti), float(vi))
     if envelope == "check":
         check_t = np.concatenate([sol.t, t])
-        check_v = np.concatenate([np.maximum(sol.y[0], 0.0), v])
+        check_v = np.concatenate([np.clip(sol.y[0], 0.0, v_cap), v])
         if isinstance(motor_torque_nm, TorqueTable):
             nodes = np.asarray(motor_torque_nm.time_s)
             nodes = nodes[(nodes >= 0) & (nodes <= t_end)]
             check_t = np.concatenate([check_t, nodes])
-            check_v = np.concatenate([check_v, np.maximum(sol.sol(nodes)[0], 0.0)
+            check_v = np.concatenate([check_v, np.clip(sol.sol(nodes)[0], 0.0, v_cap)
                                       if nodes.size else nodes])
         efforts = [torque_and_force(float(a), float(b)) for a, b in zip(check_t, check_v,
                                                                          strict=True)]

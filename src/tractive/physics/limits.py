@@ -11,8 +11,10 @@ The most force the wheels can give at a speed v on a grade θ is the least of th
 - the envelope T_max(ω) = min(T_peak, P_peak/ω) up to ω_max
   (:func:`tractive.physics.drivetrain.max_motor_torque`);
 - the battery: the most torque whose bus power T·ω + P_loss(T, ω) + P_aux stays within the
-  discharge limit and the maximum power transfer V_oc²/4R (at the starting SOC; none at all at
-  the bottom of the SOC window, SOC ≤ SOC_min);
+  discharge limit and the maximum power transfer V_oc²/4R (at the starting SOC, and with the
+  battery's temperature model on R = R(T₀) at the pack's starting temperature T₀ and a hot pack's
+  derating f_h(T₀), as the cycle engine takes them at its first step; none at all at the bottom
+  of the SOC window, SOC ≤ SOC_min, or of the window a cold pack leaves, SOC ≤ SOC_lo(T₀));
 - the driven tires' grip with the weight transfer that the acceleration under that very force
   produces (:func:`tractive.physics.traction.traction_limited_force`, Gillespie eqs. 2-6, 2-7).
 
@@ -31,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, require
 from ..units import RPM_TO_RADPS
-from .climate import hot_power_factor
+from .climate import capacity_factor, hot_power_factor, resistance_factor
 from .drivetrain import max_motor_torque
 from .powertrain import (
     CONSTANT_LOSS_W_PER_NM,
@@ -42,6 +44,7 @@ from .powertrain import (
     loss_coefficients,
     map_motor_loss,
     motor_loss,
+    ocv_integral,
     open_circuit_voltage,
 )
 from .resistance import resistance_params, resistive_forces
@@ -58,7 +61,10 @@ __all__ = [
     "check_battery_gives_power",
     "check_wind_speed",
     "drive_force_limits",
+    "first_root",
+    "start_resistance_ohm",
     "start_temperature_c",
+    "start_window_bottom_soc",
 ]
 
 Array = NDArray[np.float64]
@@ -110,7 +116,34 @@ class DriveForceLimits:
 
 
 class WheelForceBounds:
-    """A vehicle's constants for the force bounds (computed once per study)."""
+    r"""A vehicle's constants for the force bounds (computed once per study).
+
+    The battery is taken at its starting SOC and, with its temperature model on
+    (``battery_thermal.enabled``), at the pack's starting temperature T₀
+    (:func:`start_temperature_c`), as the cycle engine takes it at its first step
+    (:mod:`tractive.physics.climate`):
+
+    .. math::
+
+        R(T_0) = R_{ref}\,\exp\!\Big[\frac{E_R}{\mathcal R}\Big(\frac1{T_0} -
+        \frac1{T_{ref}}\Big)\Big],\qquad
+        P_{avail} = f_h(T_0)\,\min\Big(P_{dis,max},\ \frac{V_{oc}^2}{4R}\Big)
+
+    (:func:`~tractive.physics.climate.resistance_factor`,
+    :func:`~tractive.physics.climate.hot_power_factor`), and none where the SOC is at the bottom
+    of its window, SOC ≤ SOC_min, or of the window the cold leaves,
+    SOC ≤ SOC_lo = SOC_max − (SOC_max − SOC_min)·f_Q(T₀)
+    (:func:`~tractive.physics.climate.capacity_factor`).
+
+    Attributes
+    ----------
+    ocv_v : float
+        V_oc at the starting SOC [V].
+    resistance_ohm : float
+        R at the pack's starting temperature [Ω] (R_ref with the temperature model off).
+    p_avail : float
+        The most bus power the battery gives at the start [W] (``inf`` when nothing limits it).
+    """
 
     def __init__(self, vehicle: Vehicle, wind_speed_mps: float) -> None:
         self.vehicle = vehicle
@@ -122,11 +155,11 @@ class WheelForceBounds:
         self.layout = drive_layout(vehicle)
         soc_points, volts = bat.ocv_curve
         ocv = float(open_circuit_voltage(bat.start_soc, soc_points, volts))
-        r = bat.resistance_ohm
+        r = start_resistance_ohm(vehicle)   # R(T₀) with the temperature model on
         self.ocv_v, self.resistance_ohm = ocv, r
         self.p_avail = min(bat.max_discharge_power_w, ocv * ocv / (4.0 * r) * (1 - 1e-9)
                            if r > 0 else math.inf)
-        if bat.start_soc <= bat.soc_min:    # the window's bottom: no traction power (P_SOC = 0)
+        if bat.start_soc <= start_window_bottom_soc(vehicle):   # no traction power (P_SOC = 0)
             self.p_avail = 0.0
         bt = vehicle.battery_thermal
         if bt.enabled:                       # a hot pack at the start is derated (f_h)
@@ -155,7 +188,8 @@ class WheelForceBounds:
     def chemical_power_w(self, torque_nm: ArrayLike, speed_radps: ArrayLike) -> Array:
         r"""The battery's chemical power with the motor at a shaft torque and speed [W]: the bus
         power P = T·ω + P_loss(T, ω) + P_aux drawn at the starting OCV through the internal
-        resistance (:func:`tractive.physics.powertrain.battery_current`),
+        resistance R (:attr:`resistance_ohm`: at the pack's starting temperature with the
+        temperature model on; :func:`tractive.physics.powertrain.battery_current`),
 
         .. math:: P_{chem} = V_{oc}\,I,\qquad I = \frac{2P}{V_{oc} + \sqrt{V_{oc}^2 - 4RP}}
         """
@@ -163,6 +197,28 @@ class WheelForceBounds:
         w = np.asarray(speed_radps, dtype=float)
         current, _ok = battery_current(self._bus(t, w), self.ocv_v, self.resistance_ohm)
         return self.ocv_v * current
+
+    def chemical_energy_j(self, torque_nm: ArrayLike, speed_radps: ArrayLike,
+                          time_s: ArrayLike) -> Array:
+        r"""The chemical energy a run's samples take from the battery, from its first sample to
+        each [J]: E_k = ∫₀^{t_k} P_chem dt by the trapezoid (:meth:`chemical_power_w`)."""
+        power = self.chemical_power_w(torque_nm, speed_radps)
+        steps = 0.5 * (power[1:] + power[:-1]) * np.diff(np.asarray(time_s, dtype=float))
+        return np.concatenate(([0.0], np.cumsum(steps)))
+
+    def most_chemical_energy_j(self, duration_s: float) -> float:
+        r"""An upper bound on the chemical energy a full-throttle run of *duration_s* takes [J].
+
+        The chemical power V_oc·I of a bus power P within V_oc²/4R is at most 2P
+        (I = 2P/(V_oc + √(V_oc² − 4RP)) ≤ 2P/V_oc), and P at most the battery's power and the bus
+        power along the motor's envelope (its largest value on 2001 speeds, 1 % added for what
+        lies between them): E ≤ 2·min(P_avail, 1.01·max P_bus,env)·t.
+        """
+        mot = self.vehicle.motor
+        w = np.linspace(0.0, mot.max_speed_radps, 2001)
+        t_env = max_motor_torque(w, mot.peak_torque_nm, mot.peak_power_w, mot.max_speed_radps)
+        bus = 1.01 * float(np.max(self._bus(t_env, w)))
+        return 2.0 * min(self.p_avail, bus) * duration_s
 
     def battery_torque(self, w: Array, t_env: Array) -> Array:
         """The most torque in [0, T_max] within the battery's power [N·m]: in closed form for the
@@ -214,6 +270,46 @@ class WheelForceBounds:
 
     def resistance(self, v: ArrayLike, grade_rad: ArrayLike) -> Array:
         return resistive_forces(self.params, v, grade_rad, self.wind).total_n
+
+    def top_speed(self, grade_rad: float) -> tuple[float, str]:
+        """The top speed the force bounds allow on a grade [m/s], and its bound: the first speed
+        where F_max(v, θ) = F_res(v, θ) (:func:`first_root`), else the speed limit v_lim
+        (``Vehicle.speed_limit_mps``: "speed limiter" where the electronic limit is below the
+        motor's, else "motor speed"); 0 and "cannot move off" where F_max(0) ≤ F_res(0)."""
+        vehicle, theta = self.vehicle, grade_rad
+        v_max = vehicle.speed_limit_mps
+        at_limit = ("speed limiter" if v_max < vehicle.top_motor_speed_limited_mps
+                    else "motor speed")
+
+        def surplus(v):
+            return self.limits(v, theta).max_n - self.resistance(v, theta)
+
+        if surplus(0.0) <= 0.0:
+            return 0.0, "cannot move off"
+        root = first_root(surplus, 0.0, v_max * (1 - 1e-12))
+        if root is None:
+            return v_max, at_limit
+        return root, BOUNDS[int(self.limits(root, theta).binding)]
+
+
+def first_root(fun, lo: float, hi: float, n: int = 400) -> float | None:
+    """The first sign change of *fun* from positive to non-positive on [lo, hi] (an n-point grid),
+    refined by brentq; *lo* where it is not positive there, None where it never changes sign.
+
+    *fun* is vectorized: the n grid points are evaluated in one call, the refinement on scalars.
+    """
+    from scipy.optimize import brentq
+
+    xs = np.linspace(lo, hi, n)
+    ys = np.broadcast_to(np.asarray(fun(xs), dtype=float), xs.shape)
+    bad = np.flatnonzero(ys <= 0.0)
+    if bad.size == 0:
+        return None
+    k = int(bad[0])
+    if k == 0:
+        return lo
+    return float(brentq(lambda x: float(fun(x)), xs[k - 1], xs[k], xtol=1e-12,
+                        rtol=4 * np.finfo(float).eps))
 
 
 def battery_limited_torque(
@@ -296,10 +392,89 @@ def start_temperature_c(vehicle: Vehicle) -> float:
             else bt.initial_temperature_c)
 
 
+def start_resistance_ohm(vehicle: Vehicle) -> float:
+    r"""The battery's internal resistance at the start of a run [Ω]: R_ref with its temperature
+    model off, else at the pack's starting temperature T₀ (:func:`start_temperature_c`),
+    R(T₀) = R_ref·exp[E_R/𝓡·(1/T₀ − 1/T_ref)]
+    (:func:`tractive.physics.climate.resistance_factor`, as the cycle engine's first step)."""
+    bat, bt = vehicle.battery, vehicle.battery_thermal
+    r = bat.resistance_ohm
+    if not bt.enabled:
+        return r
+    return r * float(resistance_factor(start_temperature_c(vehicle),
+                                       bt.resistance_activation_energy_j_per_mol,
+                                       bt.reference_temperature_c))
+
+
+def start_window_bottom_soc(vehicle: Vehicle) -> float:
+    r"""The bottom of the SOC window at the start of a run [-]: SOC_min, or with the battery's
+    temperature model on the bottom the cold raises it to at the pack's starting temperature T₀,
+
+    .. math:: SOC_{lo} = SOC_{max} - (SOC_{max} - SOC_{min})\,f_Q(T_0)
+
+    (:func:`tractive.physics.climate.capacity_factor`; SOC_min exactly when f_Q = 1), as the
+    cycle engine takes it at its first step."""
+    bat, bt = vehicle.battery, vehicle.battery_thermal
+    if not bt.enabled:
+        return bat.soc_min
+    f_q = float(capacity_factor(start_temperature_c(vehicle),
+                                bt.capacity_activation_energy_j_per_mol,
+                                bt.reference_temperature_c))
+    return bat.soc_min if f_q >= 1.0 else bat.soc_max - (bat.soc_max - bat.soc_min) * f_q
+
+
+def usable_energy_at_start_j(vehicle: Vehicle, soc_start: float | None = None) -> float:
+    r"""The energy the battery gives from *soc_start* down to the bottom of its usable window,
+    the window as the pack's starting temperature leaves it [J] (at open-circuit voltage).
+
+    With the battery's temperature model off the window is [SOC_min, SOC_max]. With it on the pack
+    starts at :func:`start_temperature_c` T₀, and the cold shrinks the window from below to the
+    share f_Q(T₀) of its width (:func:`start_window_bottom_soc`), as the engine does at each step:
+
+    .. math::
+
+        E = E_{usable}\,\frac{\int_{SOC_{lo}}^{SOC_{start}} V_{oc}\,ds}
+                              {\int_{SOC_{min}}^{SOC_{max}} V_{oc}\,ds}
+
+    From SOC_max this is E_usable for a warm pack and, as the OCV never falls with SOC and the cut
+    is at the curve's low end, between f_Q·E_usable and E_usable for a cold one (the lecture car
+    soaked at −20 °C: f_Q = 0.9017, E = 0.9102 × 50 kWh = 45.51 kWh). The pack's warming over a
+    run (its own R·I² losses) is not counted.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    soc_start : float, optional
+        SOC the energy is counted from [-] (soc_max when omitted); none below SOC_lo.
+
+    Returns
+    -------
+    float
+        The energy [J], 0 to E_usable.
+    """
+    b = vehicle.battery
+    top = b.soc_max if soc_start is None else soc_start
+    low = start_window_bottom_soc(vehicle)          # (a warm pack's window exactly)
+    if top <= low:
+        return 0.0
+    if low == b.soc_min and top == b.soc_max:
+        return b.usable_energy_j
+    soc_pts, volts = b.ocv_curve
+    whole = ocv_integral(b.soc_min, b.soc_max, soc_pts, volts)
+    return b.usable_energy_j * ocv_integral(low, top, soc_pts, volts) / whole
+
+
+def window_energy_j(vehicle: Vehicle) -> float:
+    """The chemical energy the battery can still give from its starting SOC [J]
+    (:func:`usable_energy_at_start_j` from ``battery.start_soc``): what a run may take."""
+    return usable_energy_at_start_j(vehicle, vehicle.battery.start_soc)
+
+
 def check_battery_gives_power(vehicle: Vehicle) -> None:
     """Raise :class:`~tractive.errors.InputError` if the battery gives no traction power at the
     start: at the bottom of its SOC window (SOC ≤ SOC_min), or, with its temperature model on,
-    a pack at its highest temperature (``battery_thermal.max_temperature_c``, derated to none):
+    at the bottom of the window a cold pack leaves (SOC ≤ SOC_lo, :func:`start_window_bottom_soc`)
+    or a pack at its highest temperature (``battery_thermal.max_temperature_c``, derated to none):
     a run from there is none."""
     bat, bt = vehicle.battery, vehicle.battery_thermal
     if bat.start_soc <= bat.soc_min:
@@ -307,6 +482,13 @@ def check_battery_gives_power(vehicle: Vehicle) -> None:
             f"battery: {vehicle.name!r} starts at SOC {bat.start_soc:.4g}, the bottom of its "
             f"window (soc_min = {bat.soc_min:.4g}): the battery gives no traction power there; "
             "expected a battery.initial_soc above soc_min")
+    low = start_window_bottom_soc(vehicle)
+    if bat.start_soc <= low:
+        raise InputError(
+            f"battery: {vehicle.name!r} starts at SOC {bat.start_soc:.4g}, at or below the "
+            f"bottom of the window its pack leaves at {start_temperature_c(vehicle):.4g} °C "
+            f"(SOC {low:.4g}: the cold's capacity factor): the battery gives no traction power "
+            "there; expected a higher battery.initial_soc or a warmer pack")
     if bt.enabled and start_temperature_c(vehicle) >= bt.max_temperature_c:
         raise InputError(
             f"battery_thermal: {vehicle.name!r}'s pack starts at "

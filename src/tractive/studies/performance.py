@@ -11,6 +11,9 @@ F_max(0, θ) = m·g·(sin θ + μ_rr·cos θ) (docs/interface.md; with a ``[road
 a·cos θ replaces μ_rr·m·g·cos θ); the steepest grade at a speed solves F_max(v, θ) = F_res(v, θ)
 for θ. Each says which bound binds.
 
+Every run is held at the car's speed limit; a time exists only where the battery's window
+(:func:`window_energy_j`) holds the run's chemical energy, and that window caps the top speed.
+
 **The mass.** Makers quote acceleration for the car with its driver, not at a dynamometer's test
 weight: a vehicle file that gives ``curb_mass_kg`` runs every function here at
 curb + ``performance_payload_kg`` (75 kg by default: the driver of the EU's *mass in running
@@ -25,7 +28,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -40,8 +43,9 @@ from ..physics.limits import (
     check_battery_gives_power,
     check_wind_speed,
     drive_force_limits,
+    first_root,
+    window_energy_j,
 )
-from ..physics.powertrain import ocv_integral
 from ..physics.resistance import ResistiveForces, resistive_forces
 from ..physics.traction import traction_limited_force, vehicle_driven_rotating_mass
 from ..presentation import echo
@@ -55,6 +59,7 @@ __all__ = [
     "QUARTER_MILE_M",
     "DriveForceLimits",
     "PerformanceResult",
+    "acceleration_time_s",
     "drive_force_limits",
     "full_throttle",
     "max_grade_at_speed",
@@ -135,23 +140,34 @@ def _check_grade(grade_rad: float) -> float:
     return float(grade_rad)
 
 
-def _first_root(fun, lo: float, hi: float, n: int = 400) -> float | None:
-    """The first sign change of fun from positive to non-positive on [lo, hi], refined by brentq.
+#: Top speeds reached in a finite time (a speed limit, not a force balance); the samples of the
+#: run towards a top speed whose energy is accumulated, and the share of a force balance's top
+#: speed (approached only asymptotically) it runs to (:func:`top_speed`).
+_SPEED_LIMITS, _TOP_POINTS, _TOP_APPROACH = ("speed limiter", "motor speed"), 2001, 0.999
 
-    *fun* is vectorized: the n grid points are evaluated in one call, the refinement on scalars.
-    """
-    from scipy.optimize import brentq
 
-    xs = np.linspace(lo, hi, n)
-    ys = np.broadcast_to(np.asarray(fun(xs), dtype=float), xs.shape)
-    bad = np.flatnonzero(ys <= 0.0)
-    if bad.size == 0:
-        return None
-    k = int(bad[0])
-    if k == 0:
-        return lo
-    return float(brentq(lambda x: float(fun(x)), xs[k - 1], xs[k], xtol=1e-12,
-                        rtol=4 * np.finfo(float).eps))
+def _battery_energy_top_speed(car: WheelForceBounds, v_top: float, top_by: str, theta: float
+                              ) -> tuple[float, str]:
+    r"""*v_top*, or the speed where a full-throttle run from rest towards it has taken the
+    battery's window (:func:`window_energy_j`) when that comes first, with "battery energy"."""
+    vehicle = car.vehicle
+    window = window_energy_j(vehicle)
+    aim = v_top if top_by in _SPEED_LIMITS else _TOP_APPROACH * v_top
+
+    def run_to(n_points: int) -> MotionResult:
+        return full_throttle(vehicle, target_mps=aim, grade_rad=theta, wind_speed_mps=car.wind,
+                             n_points=n_points)
+
+    if window >= 0.5 * vehicle.equivalent_mass_kg * aim * aim:   # (else integrate at once)
+        if window >= car.most_chemical_energy_j(run_to(2).duration_s):
+            return v_top, top_by
+    run = run_to(_TOP_POINTS)
+    energy = car.chemical_energy_j(run.motor_torque_nm, run.speed_mps * car.w_per_v, run.time_s)
+    if energy[-1] <= window:
+        return v_top, top_by
+    k = int(np.argmax(energy > window))   # E_{k−1} ≤ E_w < E_k: the speed between, linearly
+    return float(np.interp(window, energy[k - 1:k + 1], run.speed_mps[k - 1:k + 1])), \
+        "battery energy"
 
 
 def top_speed(vehicle: Vehicle, grade_rad: float = 0.0,
@@ -162,28 +178,22 @@ def top_speed(vehicle: Vehicle, grade_rad: float = 0.0,
     give more than the resistance there: the motor's, v = ω_max·r/G, or the electronic limit
     ``drivetrain.max_vehicle_speed_kmh`` when it is lower.
 
+    Unless the battery's window E_w (:func:`window_energy_j`) runs out first: where the chemical
+    energy E(t) = ∫₀ᵗ P_chem dt of a full-throttle run from rest towards that speed (to 99.9 % of
+    a force balance's, approached only asymptotically; 2001 samples) reaches E_w, v(t*) is the top
+    speed, "battery energy" (on level ground below √(2E_w/m_eq), as ½·m_eq·v² ≤ E).
+
     Returns
     -------
     (float, str)
         The speed [m/s] and the binding bound: "motor speed", "speed limiter", "motor power",
-        "motor torque", "battery" or "traction" (or "cannot move off" at 0).
+        "motor torque", "battery", "traction" or "battery energy" (or "cannot move off" at 0).
     """
     vehicle = performance_vehicle(vehicle)
     car = WheelForceBounds(vehicle, check_wind_speed(wind_speed_mps))
     theta = _check_grade(grade_rad)
-    v_max = vehicle.speed_limit_mps
-    at_limit = ("speed limiter" if v_max < vehicle.top_motor_speed_limited_mps
-                else "motor speed")
-
-    def surplus(v):
-        return car.limits(v, theta).max_n - car.resistance(v, theta)
-
-    if surplus(0.0) <= 0.0:
-        return 0.0, "cannot move off"
-    root = _first_root(surplus, 0.0, v_max * (1 - 1e-12))
-    if root is None:
-        return v_max, at_limit
-    return root, BOUNDS[int(car.limits(root, theta).binding)]
+    v, by = car.top_speed(theta)
+    return (v, by) if v <= 0.0 else _battery_energy_top_speed(car, v, by, theta)
 
 
 def speed_on_grade(vehicle: Vehicle, grade_rad: float,
@@ -200,7 +210,7 @@ def _grade_root(car: WheelForceBounds, speed: float) -> float | None:
 
     if surplus(0.0) < 0.0:
         return None
-    return _first_root(surplus, 0.0, math.pi / 2 * (1 - 1e-9))
+    return first_root(surplus, 0.0, math.pi / 2 * (1 - 1e-9))
 
 
 def max_start_grade(vehicle: Vehicle) -> tuple[float, str]:
@@ -258,8 +268,11 @@ def full_throttle(
 
     Integrates m_eq·dv/dt = F_max(v, θ) − F_res(v, θ)
     (:func:`tractive.studies.motion.simulate_effort` with the tractive force F_max), stopping at a
-    target speed, a distance or *t_max_s*. At the motor's maximum speed a speed limiter holds it
-    (the force then only balances the resistance).
+    target speed, a distance or *t_max_s*. At the speed limit v_lim (``Vehicle.speed_limit_mps``,
+    the lower of ω_max·r/G and ``drivetrain.max_vehicle_speed_kmh``) the limiter holds the car, as
+    in the cycle engine: F = min(F_max, F_res), and the speeds are bounded by v_lim. A limit is
+    reached in a finite time: a *target_mps* at v_lim is reached (the run stops within 1e-9·v_lim
+    of it, a time short by ~1e-9·v_lim/a), one above it never.
 
     Returns
     -------
@@ -271,6 +284,7 @@ def full_throttle(
     mot = vehicle.motor
     k, wv = car.k_force, car.w_per_v
     t_peak, p_peak, w_max = mot.peak_torque_nm, mot.peak_power_w, mot.max_speed_radps
+    v_lim = vehicle.speed_limit_mps
     veh = vehicle
     mu, m, meq = veh.tires.friction_coefficient, veh.mass_kg, veh.equivalent_mass_kg
     h, wb, g = veh.body.cg_height_m, veh.body.wheelbase_m, veh.environment.gravity_mps2
@@ -296,14 +310,23 @@ def full_throttle(
         trac = float(traction_limited_force(mu, m, meq, layout, h, wb, res.total_n, theta,
                                             res.aero_n, g, mdrv))
         f = min(f, trac)
-        if wv * v >= w_max:  # the speed limiter holds the motor's top speed
+        if v >= v_lim or wv * v >= w_max:  # the speed limiter holds the car's speed limit
             f = min(f, float(res.total_n))
         return f
 
-    return simulate_effort(vehicle, tractive_force_n=force, initial_mps=initial_mps,
-                           grade_rad=theta, wind_speed_mps=car.wind, target_mps=target_mps,
-                           distance_m=distance_m, t_max_s=t_max_s, envelope="ignore",
-                           n_points=n_points, rtol=1e-10, atol=1e-9, resistance=resistance)
+    at_limit = (isinstance(target_mps, (int, float)) and target_mps > initial_mps
+                and v_lim * (1.0 - 1e-9) <= target_mps <= v_lim * (1.0 + 1e-12))
+    aim = v_lim * (1.0 - 1e-9) if at_limit else target_mps
+    run = simulate_effort(vehicle, tractive_force_n=force, initial_mps=initial_mps,
+                          grade_rad=theta, wind_speed_mps=car.wind, target_mps=aim,
+                          distance_m=distance_m, t_max_s=t_max_s, envelope="ignore",
+                          n_points=n_points, rtol=1e-10, atol=1e-9, resistance=resistance)
+    # the integrator's tolerance may carry the held speed a hair (~1e-9) past v_lim: not a car's
+    speed = np.minimum(run.speed_mps, v_lim)
+    if at_limit and run.ended_by == "target speed":   # the limiter's speed, reached
+        speed[-1] = min(float(target_mps), v_lim)
+        return replace(run, speed_mps=speed, target_mps=float(target_mps))
+    return replace(run, speed_mps=speed) if np.any(speed != run.speed_mps) else run
 
 
 @dataclass(frozen=True)
@@ -321,10 +344,18 @@ class PerformanceResult(Result):
         battery (from its starting SOC down to SOC_min, :func:`window_energy_j`) holds less than
         the run takes from it (:func:`run_battery_energy_j`: the motor's shaft energy, its losses,
         the auxiliaries and the battery's own loss).
+        ``top_speed_kmh`` is :func:`top_speed` (the window's "battery energy" included).
     run : MotionResult
         The full-throttle run from rest (to 100 km/h, or as near the top speed as it gets).
     diagram_grades_percent : tuple of float
         The grades of the resistance curves in the tractive-effort diagram.
+
+    Notes
+    -----
+    Two approximations (docs/theory.md, *Performance*): the runs take the battery's power at
+    its starting charge (V_oc(SOC₀), V_oc²/4R and V_oc·I for the whole run: its OCV does not fall
+    during a run, nor does the pack warm); ``time_80_120_kmh_s`` starts from a rolling 80 km/h
+    with the battery's starting charge (not after the run from rest that got it there).
     """
 
     vehicle: Vehicle
@@ -414,16 +445,6 @@ class PerformanceResult(Result):
         return fig
 
 
-def window_energy_j(vehicle: Vehicle) -> float:
-    r"""The chemical energy the battery can still give, from its starting SOC down to SOC_min [J]:
-    E_usable · ∫_{SOC_min}^{SOC_0} V_oc ds / ∫_{SOC_min}^{SOC_max} V_oc ds."""
-    bat = vehicle.battery
-    curve = bat.ocv_curve
-    full = ocv_integral(bat.soc_min, bat.soc_max, *curve)
-    return bat.usable_energy_j * ocv_integral(bat.soc_min, max(bat.start_soc, bat.soc_min),
-                                              *curve) / full
-
-
 #: Samples of a run whose battery energy is integrated (:func:`run_battery_energy_j`): the
 #: trapezoid's error on a full-throttle run is then well under 0.1 %.
 _ENERGY_POINTS = 401
@@ -435,26 +456,27 @@ def run_battery_energy_j(vehicle: Vehicle, run: MotionResult, wind_speed_mps: fl
     power for the motor's torque and speed at each sample, its losses and the auxiliaries
     (:meth:`tractive.physics.limits.WheelForceBounds.chemical_power_w`, at the starting OCV)."""
     bounds = WheelForceBounds(vehicle, wind_speed_mps)
-    power = bounds.chemical_power_w(run.motor_torque_nm, run.speed_mps * bounds.w_per_v)
-    return float(np.trapezoid(power, run.time_s))
+    return float(bounds.chemical_energy_j(run.motor_torque_nm, run.speed_mps * bounds.w_per_v,
+                                          run.time_s)[-1])
 
 
 def _battery_lasts(vehicle: Vehicle, run: MotionResult, wind: float, again: Any) -> bool:
     """Whether the battery's window (:func:`window_energy_j`) holds what *run* (a run of two
-    samples) takes from it: at once where the battery's most chemical power for the whole run
-    fits, else integrated over the run made again with more samples (``again(n_points)``)."""
+    samples) takes from it: at once where the most the run can take fits
+    (:meth:`~tractive.physics.limits.WheelForceBounds.most_chemical_energy_j`), else integrated
+    over the run made again with more samples (``again(n_points)``)."""
     window = window_energy_j(vehicle)
-    bounds = WheelForceBounds(vehicle, wind)
-    p_max = bounds.p_avail
-    most = (p_max * run.duration_s * 2.0 if math.isfinite(p_max) else math.inf)  # V·I ≤ 2·P_term
-    if window >= most:
+    if window >= WheelForceBounds(vehicle, wind).most_chemical_energy_j(run.duration_s):
         return True
     return run_battery_energy_j(vehicle, again(_ENERGY_POINTS), wind) <= window
 
 
-def _time_between(vehicle: Vehicle, v0: float, v1: float, top: float, theta: float,
+def _time_between(vehicle: Vehicle, v0: float, v1: float, top: tuple[float, str], theta: float,
                   wind: float) -> float | None:
-    if v1 >= top * (1 - 1e-9):
+    """:func:`acceleration_time_s` with *top*, ``WheelForceBounds.top_speed`` of *vehicle*."""
+    v_top, top_by = top
+    # a speed limit is reached in a finite time (at it, the time), a force balance never
+    if v1 > v_top * (1.0 + 1e-12) if top_by in _SPEED_LIMITS else v1 >= v_top * (1 - 1e-9):
         return None
     # the battery cannot give even the kinetic energy the run adds (every loss is on top of it)
     if window_energy_j(vehicle) < 0.5 * vehicle.equivalent_mass_kg * (v1 * v1 - v0 * v0):
@@ -468,6 +490,23 @@ def _time_between(vehicle: Vehicle, v0: float, v1: float, top: float, theta: flo
     if run.ended_by != "target speed" or not _battery_lasts(vehicle, run, wind, again):
         return None
     return run.duration_s
+
+
+def acceleration_time_s(vehicle: Vehicle, initial_mps: float, target_mps: float, *,
+                        grade_rad: float = 0.0, wind_speed_mps: float = 0.0) -> float | None:
+    r"""The full-throttle time from v₀ = *initial_mps* to v₁ = *target_mps* [m/s] on a grade
+    [rad] in a headwind [m/s], as :func:`performance` reports its times (the sizing checks its
+    target with it) [s]: :func:`full_throttle`'s, or None where the car never gets there (v₁ at
+    or above a force balance's top speed, or above the speed limit; one at the limit is reached)
+    or the window E_w (:func:`window_energy_j`) holds less than the run takes from it: less than
+    ½·m_eq·(v₁² − v₀²), or than its chemical energy ∫P_chem dt (:func:`run_battery_energy_j`)."""
+    car = performance_vehicle(vehicle)
+    bounds = WheelForceBounds(car, check_wind_speed(wind_speed_mps))
+    theta = _check_grade(grade_rad)
+    top = bounds.top_speed(theta)
+    if top[0] <= 0.0:
+        return None
+    return _time_between(car, float(initial_mps), float(target_mps), top, theta, bounds.wind)
 
 
 def performance(
@@ -505,16 +544,19 @@ def performance(
     wind = check_wind_speed(wind_speed_mps)
     hold = _check_grade(hold_grade_rad)
     check_battery_gives_power(car)
-    v_top, top_by = top_speed(car, theta, wind)
+    bounds = WheelForceBounds(car, wind)
+    power_top = bounds.top_speed(theta)
+    v_top, top_by = power_top
     if v_top <= 0.0:
         raise InputError(
             f"grade {math.tan(theta) * 100:.4g} %: {car.name!r} cannot move off on it (the most "
             f"force its wheels give at standstill is below the resistance); choose a gentler "
             "--grade-deg")
+    v_top, top_by = _battery_energy_top_speed(bounds, v_top, top_by, theta)
     kmh100, mph60 = 100.0 * KMH_TO_MPS, 60.0 * MPH_TO_MPS
-    t100 = _time_between(car, 0.0, kmh100, v_top, theta, wind)
-    t60 = _time_between(car, 0.0, mph60, v_top, theta, wind)
-    t80_120 = _time_between(car, 80.0 * KMH_TO_MPS, 120.0 * KMH_TO_MPS, v_top, theta, wind)
+    t100 = _time_between(car, 0.0, kmh100, power_top, theta, wind)
+    t60 = _time_between(car, 0.0, mph60, power_top, theta, wind)
+    t80_120 = _time_between(car, 80.0 * KMH_TO_MPS, 120.0 * KMH_TO_MPS, power_top, theta, wind)
     def quarter_run(n_points: int) -> MotionResult:
         return full_throttle(car, distance_m=QUARTER_MILE_M, grade_rad=theta,
                              wind_speed_mps=wind, n_points=n_points)

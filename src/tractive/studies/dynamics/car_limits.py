@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...errors import InputError, fmt
 from ...physics.drivetrain import tractive_force_from_motor_torque
+from ...physics.limits import window_energy_j
 from ...units import MPS_TO_KMH
 from ...vehicle.params import Vehicle
 from .constant_effort import ConstantEffort
@@ -142,10 +143,9 @@ def check_energy(vehicle: Vehicle, motion: ConstantEffort, torque_nm: float, tar
     """Raise if a driving run (T_M [N·m] > 0 from v_0 to *target_mps* [m/s] in *time_s* [s])
     takes more chemical energy than the battery's window above SOC_min holds
     (:func:`run_chemical_energy_j` on :data:`ENERGY_POINTS` samples of the closed form, against
-    :func:`tractive.studies.performance.window_energy_j`), saying where the window runs out."""
+    :func:`tractive.physics.limits.window_energy_j`), saying where the window runs out."""
     if torque_nm <= 0.0:
         return
-    from ..performance import window_energy_j
 
     t = np.linspace(0.0, time_s, ENERGY_POINTS)
     v = motion.speed(t)

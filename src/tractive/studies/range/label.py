@@ -16,9 +16,7 @@ from ...cycles import DriveCycle, load_cycle
 from ...engine.simulate import CycleResult, simulate
 from ...errors import InputError
 from ...outputs.result import Result
-from ...physics.climate import capacity_factor
-from ...physics.limits import start_temperature_c
-from ...physics.powertrain import ocv_integral
+from ...physics.limits import start_temperature_c, usable_energy_at_start_j
 from ...units import KWH_TO_J, MILE_M, WH_TO_J
 from ...vehicle.files import load_vehicle
 from ...vehicle.params import Vehicle
@@ -136,54 +134,6 @@ def pack_start_temperature_c(vehicle: Vehicle) -> float:
     if not bt.enabled:
         return bt.reference_temperature_c
     return start_temperature_c(vehicle)
-
-
-def usable_energy_at_start_j(vehicle: Vehicle, soc_start: float | None = None) -> float:
-    r"""The energy the battery gives from *soc_start* down to the bottom of its usable window,
-    the window as the pack's starting temperature leaves it [J] (at open-circuit voltage).
-
-    With the battery's temperature model off the window is [SOC_min, SOC_max]. With it on the pack
-    starts at :func:`pack_start_temperature_c` T₀, and the cold shrinks the window from below to the
-    share f_Q(T₀) of its width (:func:`tractive.physics.climate.capacity_factor`), as the engine
-    does at each step:
-
-    .. math::
-
-        SOC_{lo} = SOC_{max} - (SOC_{max} - SOC_{min})\,f_Q(T_0),\qquad
-        E = E_{usable}\,\frac{\int_{SOC_{lo}}^{SOC_{start}} V_{oc}\,ds}
-                              {\int_{SOC_{min}}^{SOC_{max}} V_{oc}\,ds}
-
-    From SOC_max this is E_usable for a warm pack and, as the OCV never falls with SOC and the cut
-    is at the curve's low end, between f_Q·E_usable and E_usable for a cold one (the lecture car
-    soaked at −20 °C: f_Q = 0.9017, E = 0.9102 × 50 kWh = 45.51 kWh). The pack's warming over a
-    run (its own R·I² losses) is not counted: the closed-form ranges that divide this energy are
-    those of a pack that stays at its starting temperature.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    soc_start : float, optional
-        SOC the energy is counted from [-] (soc_max when omitted); none below SOC_lo.
-
-    Returns
-    -------
-    float
-        The energy [J], 0 to E_usable.
-    """
-    b, bt = vehicle.battery, vehicle.battery_thermal
-    top = b.soc_max if soc_start is None else soc_start
-    f_q = 1.0 if not bt.enabled else float(capacity_factor(
-        pack_start_temperature_c(vehicle), bt.capacity_activation_energy_j_per_mol,
-        bt.reference_temperature_c))
-    # (a warm pack's window exactly, not its rounding)
-    low = b.soc_min if f_q >= 1.0 else b.soc_max - (b.soc_max - b.soc_min) * f_q
-    if top <= low:
-        return 0.0
-    if low == b.soc_min and top == b.soc_max:
-        return b.usable_energy_j
-    soc_pts, volts = b.ocv_curve
-    whole = ocv_integral(b.soc_min, b.soc_max, soc_pts, volts)
-    return b.usable_energy_j * ocv_integral(low, top, soc_pts, volts) / whole
 
 
 @dataclass(frozen=True)

@@ -71,7 +71,14 @@ def battery_power_w(car: Vehicle) -> float:
 
 
 def battery_limit_text(car: Vehicle) -> str:
-    """"at most 80.15 kW (V_oc²/4R = …)": the battery's power limit and where it comes from."""
+    """"at most 80.15 kW (V_oc²/4R = …)": the battery's power limit and where it comes from
+    (R at the pack's starting temperature with its temperature model on,
+    :func:`tractive.physics.limits.start_resistance_ohm`)."""
+    from ...physics.limits import (
+        start_resistance_ohm,
+        start_temperature_c,
+        start_window_bottom_soc,
+    )
     from ...physics.powertrain import open_circuit_voltage
 
     bat = car.battery
@@ -79,15 +86,22 @@ def battery_limit_text(car: Vehicle) -> str:
     if bat.start_soc <= bat.soc_min:
         return ("no traction power at all (it starts at the bottom of its window, "
                 "start_soc ≤ soc_min)")
+    if bat.start_soc <= start_window_bottom_soc(car):
+        return ("no traction power at all (it starts at the bottom of the window its cold pack "
+                "leaves)")
     soc, volts = bat.ocv_curve
     v = float(open_circuit_voltage(bat.start_soc, soc, volts))
-    r = bat.resistance_ohm
+    r = start_resistance_ohm(car)
     peak = v * v / (4.0 * r) if r > 0 else math.inf
     if bat.max_discharge_power_w <= peak:
         why = f"battery.max_discharge_power_w = {bat.max_discharge_power_w:.6g} W"
         full = bat.max_discharge_power_w
     else:
         given = "" if bat.internal_resistance_ohm is not None else " (derived)"
+        if r != bat.resistance_ohm:   # R(T₀) of a pack that starts cold or warm
+            given += (f", R at the pack's starting {start_temperature_c(car):.4g} °C; "
+                      f"{bat.resistance_ohm:.4g} Ω at "
+                      f"{car.battery_thermal.reference_temperature_c:g} °C")
         why = (f"V_oc²/4R = ({v:.4g} V)²/(4 × {r:.4g} Ω{given}), the open-circuit voltage at its "
                f"starting charge, SOC {bat.start_soc:g}")
         full = peak
@@ -115,28 +129,59 @@ def fastest_accel_s(base: Vehicle, gear: float) -> float | None:
     return run.duration_s if run.ended_by == "target speed" else None
 
 
+def _whose_battery(car: Vehicle, range_km: float | None) -> str:
+    if range_km is None:
+        return f"the battery of {car.name!r}"
+    return (f"the {car.battery.usable_energy_kwh:.4g} kWh battery the --range-km "
+            f"{range_km:g} target sizes (its power grows with its energy; the battery is "
+            "sized for the range and its cycle only)")
+
+
 def check_battery_accel(car: Vehicle, gear: float, t_req: float, *,
                         range_km: float | None = None) -> None:
-    """Refuse a 0–100 km/h time no motor gives within *car*'s battery power (*range_km*: the
-    battery was sized for that range)."""
-    if not math.isfinite(battery_power_w(car)):
+    r"""Refuse a 0–100 km/h time no motor gives within *car*'s battery (*range_km*: the
+    battery was sized for that range): its power (:func:`fastest_accel_s`), or its energy, the
+    window from the starting charge (:func:`tractive.studies.performance.window_energy_j`) too
+    small for even an ideal motor's run (the check of
+    :func:`tractive.studies.performance.acceleration_time_s`: the kinetic energy
+    ½·m_eq·v² alone, or the run's chemical energy)."""
+    from ..performance import (
+        acceleration_time_s,
+        full_throttle,
+        performance_vehicle,
+        run_battery_energy_j,
+        window_energy_j,
+    )
+
+    whose = _whose_battery(car, range_km)
+    if math.isfinite(battery_power_w(car)):
+        best = fastest_accel_s(car, gear)
+        if best is None or best > t_req:
+            more = more_power_hint(car)
+            took = ("no motor takes it to 100 km/h" if best is None
+                    else f"even an ideal motor (any size, no losses) takes {best:.4g} s")
+            expect = "a battery that can" if best is None else f"at least {best:.4g} s"
+            raise InputError(
+                f"--accel-0-100-s {t_req:g}: beyond {whose}, whatever the motor: it gives "
+                f"{battery_limit_text(car)}, and within that {took}; expected {expect} (or "
+                f"{more})")
+    ideal = any_motor(car, gear, keep_battery=True)
+    if acceleration_time_s(ideal, 0.0, V100_MPS) is not None:
         return
-    best = fastest_accel_s(car, gear)
-    if best is not None and best <= t_req:
-        return
-    if range_km is None:
-        whose = f"the battery of {car.name!r}"
-    else:
-        whose = (f"the {car.battery.usable_energy_kwh:.4g} kWh battery the --range-km "
-                 f"{range_km:g} target sizes (its power grows with its energy; the battery is "
-                 "sized for the range and its cycle only)")
-    more = more_power_hint(car)
-    took = ("no motor takes it to 100 km/h" if best is None
-            else f"even an ideal motor (any size, no losses) takes {best:.4g} s")
-    expect = "a battery that can" if best is None else f"at least {best:.4g} s"
+    run = full_throttle(ideal, target_mps=V100_MPS, n_points=401)
+    if run.ended_by != "target speed":   # (the power check above says so where it can)
+        raise InputError(f"--accel-0-100-s {t_req:g}: beyond {whose}: no motor takes it to "
+                         "100 km/h; expected a battery that can")
+    heavy = performance_vehicle(ideal)
+    kinetic = 0.5 * heavy.equivalent_mass_kg * V100_MPS**2
+    need = max(run_battery_energy_j(heavy, run, 0.0), kinetic)
+    larger = ("a longer --range-km, which sizes a larger battery" if range_km is not None
+              else "a larger battery.usable_energy_kwh or a higher battery.initial_soc")
     raise InputError(
-        f"--accel-0-100-s {t_req:g}: beyond {whose}, whatever the motor: it gives "
-        f"{battery_limit_text(car)}, and within that {took}; expected {expect} (or {more})")
+        f"--accel-0-100-s {t_req:g}: beyond {whose}, whatever the motor: its window from its "
+        f"starting charge holds {window_energy_j(heavy) / 1000:.4g} kJ, and even an ideal motor "
+        f"(any size, no losses) takes {need / 1000:.4g} kJ from it to 100 km/h (½·m_eq·v² = "
+        f"{kinetic / 1000:.4g} kJ at the wheels alone); expected {larger}")
 
 
 def check_battery_cycle(car: Vehicle, cycle: str, range_km: float | None) -> None:

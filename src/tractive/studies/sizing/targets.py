@@ -217,15 +217,20 @@ def _margin(achieved: float | None, required: float, lower_is_better: bool = Fal
 
 
 def accel_check(car: Vehicle, t_req: float) -> TargetCheck:
-    from ..performance import full_throttle
+    """The 0–100 km/h target on *car*, with the function ``tractive performance`` reports its
+    ``time_0_100_kmh_s`` by (:func:`tractive.studies.performance.acceleration_time_s`: the
+    speed limit, and the battery's window holding the run's energy, included), so that a target
+    met here is met there."""
+    from ..performance import acceleration_time_s
 
-    run = full_throttle(car, target_mps=V100_MPS, n_points=2, t_max_s=max(600.0, 4 * t_req))
-    t = run.duration_s if run.ended_by == "target speed" else None
+    t = acceleration_time_s(car, 0.0, V100_MPS)
     m = _margin(t, t_req, lower_is_better=True)
     return TargetCheck("accel_0_100", "0–100 km/h", "s", t_req, t, t is not None and m >= 0, m)
 
 
 def _top_check(car: Vehicle, kmh: float) -> TargetCheck:
+    """The top-speed target on *car*, with :func:`tractive.studies.performance.top_speed` (what
+    ``tractive performance`` reports: the battery's energy included)."""
     from ..performance import top_speed
 
     v, by = top_speed(car)

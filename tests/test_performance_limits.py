@@ -216,3 +216,17 @@ def test_a_small_window_sets_the_top_speed(lecture):
     full = performance(lecture).summary
     assert (full["top_speed_kmh"], full["top_speed_limited_by"]) == (
         pytest.approx(159.667, rel=1e-5), "motor speed")
+
+
+def test_a_speed_limiter_comes_back_as_the_file_gives_it():
+    """The interface's rule: a number the user gave comes back as given. 115 km/h through m/s
+    and back is 115.00000000000001; at the limiter the summary gives the file's own number."""
+    import tractive
+
+    car = tractive.load_vehicle(None).with_updates({"drivetrain.max_vehicle_speed_kmh": 115.0})
+    s = tractive.performance(car).summary
+    assert s["top_speed_limited_by"] == "speed limiter"
+    assert s["top_speed_kmh"] == 115.0 and s["speed_limiter_kmh"] == 115.0
+    assert s["speed_on_hold_grade_kmh"] == 115.0
+    tesla = tractive.performance(tractive.load_vehicle("tesla_model3_rwd_2022")).summary
+    assert tesla["top_speed_kmh"] == 225.3

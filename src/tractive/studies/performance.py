@@ -471,6 +471,12 @@ def _battery_lasts(vehicle: Vehicle, run: MotionResult, wind: float, again: Any)
     return run_battery_energy_j(vehicle, again(_ENERGY_POINTS), wind) <= window
 
 
+def _kmh(car: Vehicle, v: float, limited_by: str) -> float:
+    """*v* in km/h; at the speed limiter its own number as the vehicle file gives it (115.0,
+    not the 115.00000000000001 of the round trip through m/s)."""
+    return car.drivetrain.max_vehicle_speed_kmh if limited_by == "speed limiter" else v * MPS_TO_KMH
+
+
 def _time_between(vehicle: Vehicle, v0: float, v1: float, top: tuple[float, str], theta: float,
                   wind: float) -> float | None:
     """:func:`acceleration_time_s` with *top*, ``WheelForceBounds.top_speed`` of *vehicle*."""
@@ -575,7 +581,7 @@ def performance(
     f0 = drive_force_limits(car, 0.0, theta, wind)
     summary: dict[str, Any] = {
         "time_0_100_kmh_s": t100,
-        "top_speed_kmh": v_top * MPS_TO_KMH,
+        "top_speed_kmh": _kmh(car, v_top, top_by),
         "max_start_grade_percent": 100.0 * math.tan(start),
         "time_0_60_mph_s": t60,
         "time_80_120_kmh_s": t80_120,
@@ -591,7 +597,7 @@ def performance(
         "max_grade_at_speed_percent": None if climb is None else 100.0 * math.tan(climb),
         "max_grade_at_speed_limited_by": climb_by,
         "hold_grade_percent": echo(100.0 * math.tan(hold)),
-        "speed_on_hold_grade_kmh": v_hold * MPS_TO_KMH,
+        "speed_on_hold_grade_kmh": _kmh(car, v_hold, hold_by),
         "speed_on_hold_grade_limited_by": hold_by,
         "force_at_standstill_n": float(f0.max_n),
         "force_at_standstill_limited_by": BOUNDS[int(f0.binding)],

@@ -115,6 +115,24 @@ class DriveForceLimits:
         return [BOUNDS[int(i)] for i in np.ravel(self.binding)]
 
 
+def vehicle_motor_loss_w(vehicle: Vehicle, torque_nm: ArrayLike,
+                         speed_radps: ArrayLike) -> Array:
+    """The loss of *vehicle*'s motor and inverter at a shaft torque T [N·m] and speed ω [rad/s]
+    [W]: its efficiency map where it has one
+    (:func:`tractive.physics.powertrain.map_motor_loss`), else its loss model
+    (:func:`tractive.physics.powertrain.motor_loss`, with the type's and a second drive unit's
+    effective coefficients)."""
+    mot = vehicle.motor
+    emap = mot.efficiency_map
+    if emap is None:
+        lo = mot.effective_losses
+        return motor_loss(torque_nm, speed_radps, mot.peak_torque_nm, mot.peak_power_w,
+                          mot.max_speed_radps, lo.copper_loss_w_per_nm, lo.iron_fraction,
+                          lo.windage_fraction, lo.constant_loss_w_per_nm)
+    return map_motor_loss(torque_nm, speed_radps, np.asarray(emap.speed_rpm) * RPM_TO_RADPS,
+                          emap.torque_nm, emap.efficiency, emap.generating_efficiency)
+
+
 class WheelForceBounds:
     r"""A vehicle's constants for the force bounds (computed once per study).
 
@@ -172,15 +190,7 @@ class WheelForceBounds:
         self.battery_binds = bool(np.any(self._bus(t_env, w) > self.p_avail))
 
     def _loss(self, torque: Array, w: Array) -> Array:
-        mot = self.vehicle.motor
-        emap = mot.efficiency_map
-        if emap is None:
-            lo = mot.effective_losses
-            return motor_loss(torque, w, mot.peak_torque_nm, mot.peak_power_w,
-                              mot.max_speed_radps, lo.copper_loss_w_per_nm, lo.iron_fraction,
-                              lo.windage_fraction, lo.constant_loss_w_per_nm)
-        return map_motor_loss(torque, w, np.asarray(emap.speed_rpm) * RPM_TO_RADPS,
-                              emap.torque_nm, emap.efficiency, emap.generating_efficiency)
+        return vehicle_motor_loss_w(self.vehicle, torque, w)
 
     def _bus(self, torque: Array, w: Array) -> Array:
         return torque * w + self._loss(torque, w) + self.aux

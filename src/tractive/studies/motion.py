@@ -41,10 +41,14 @@ from ..physics.drivetrain import (
     tractive_force_from_motor_torque,
     wheel_speed,
 )
-from ..physics.limits import WheelForceBounds, check_wind_speed, start_temperature_c
-from ..physics.powertrain import map_motor_loss, motor_loss
+from ..physics.limits import (
+    WheelForceBounds,
+    check_wind_speed,
+    start_temperature_c,
+    vehicle_motor_loss_w,
+)
 from ..physics.resistance import ResistiveForces, resistance_params, resistive_forces
-from ..units import MPS_TO_KMH, RPM_TO_RADPS
+from ..units import MPS_TO_KMH
 from ..vehicle.params import Vehicle, check_vehicle
 
 __all__ = ["FULL_THROTTLE", "MotionResult", "TorqueTable", "braking_grip_n", "charge_limit_w",
@@ -304,16 +308,7 @@ def regen_power_w(vehicle: Vehicle, torque_nm: ArrayLike, speed_radps: ArrayLike
     efficiency map); 0 where T ≥ 0. The auxiliaries are not netted off: they may be off, and
     :func:`charge_limit_w` must hold all the same."""
     t, w = np.asarray(torque_nm, dtype=float), np.asarray(speed_radps, dtype=float)
-    mot, emap = vehicle.motor, vehicle.motor.efficiency_map
-    if emap is None:
-        lo = mot.effective_losses
-        loss = motor_loss(t, w, mot.peak_torque_nm, mot.peak_power_w, mot.max_speed_radps,
-                          lo.copper_loss_w_per_nm, lo.iron_fraction, lo.windage_fraction,
-                          lo.constant_loss_w_per_nm)
-    else:
-        loss = map_motor_loss(t, w, np.asarray(emap.speed_rpm) * RPM_TO_RADPS, emap.torque_nm,
-                              emap.efficiency, emap.generating_efficiency)
-    return np.where(t < 0.0, -t * w - loss, 0.0)
+    return np.where(t < 0.0, -t * w - vehicle_motor_loss_w(vehicle, t, w), 0.0)
 
 
 def simulate_effort(

@@ -73,7 +73,7 @@ def run_one(packed: Packed, cycle: DriveCycle, forward: bool, kp: float, ki: flo
     r = route(cycle)
     raw = np.empty(kb.N_SUMMARY)
     speed = np.empty(r.target.size)
-    rows = first_row(packed, cycle) if keep else no_rows()
+    rows = first_row(packed, cycle) if keep else np.empty((0, kb.N_SERIES))
     kb.run_one(r.dt, r.target, r.route, packed.params, packed.mspd, packed.mtrq, packed.meff,
                packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], forward,
                kp, ki, raw, speed, rows, keep)
@@ -95,7 +95,6 @@ class Plan(NamedTuple):
     args: tuple[Any, ...]
     row: np.ndarray
     packed: Packed
-    route: Route
     #: the series' arrays that are the cycle's own (time, target speed)
     extra: dict[str, np.ndarray]
 
@@ -126,13 +125,8 @@ def backward_plan(packed: Packed, r: Route, cycle: DriveCycle, key: Any) -> Plan
     args = (r.dt, r.target, r.route, packed.params, packed.mspd, packed.mtrq, packed.meff,
             packed.mgen, packed.osoc, packed.ov, DEFAULT_OCV[0], DEFAULT_OCV[1], reader.order,
             reader.slots, r.duration_s, r.total_distance_m, row)
-    return Plan(key, direct(single_calls().backward_row, args), args, row, packed, r,
+    return Plan(key, direct(single_calls().backward_row, args), args, row, packed,
                 {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
-
-
-def no_rows() -> np.ndarray:
-    """An empty series table (for a run that keeps no rows)."""
-    return np.empty((0, compiled().N_SERIES))
 
 
 class EngineRun:

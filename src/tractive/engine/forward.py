@@ -288,7 +288,8 @@ def simulate_forward(
     values, reader = one.row.tolist(), _layout().summary
     summary = reader(values, cyc.name, "forward")
     series = Series(None, one.extra, FORWARD_SERIES_KEYS,
-                    run=EngineRun(one.packed, cyc, True, one.args[14], one.args[15]))
+                    run=EngineRun(one.packed, cyc, True, float(driver.proportional_gain_per_s),
+                                  float(driver.integral_gain_per_s2)))
     return frozen_from_dict(ForwardResult, {
         "vehicle": car, "cycle": cyc, "summary": summary, "series": series,
         "tolerance_spec": tolerance, "engine_output": tuple(values[reader.tail:])})
@@ -314,7 +315,7 @@ def _forward_plan(packed: Packed, r: Route, cycle: DriveCycle,
             DEFAULT_OCV[1], float(driver.proportional_gain_per_s),
             float(driver.integral_gain_per_s2), terms, band, float(tolerance.max_excursion_s),
             layout.size, reader.order, reader.slots, r.duration_s, r.total_distance_m, row)
-    return Plan(key, direct(single_calls().forward_row, args), args, row, packed, r,
+    return Plan(key, direct(single_calls().forward_row, args), args, row, packed,
                 {"time_s": cycle.time_s, "speed_target_mps": cycle.speed_mps})
 
 

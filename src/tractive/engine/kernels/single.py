@@ -10,8 +10,8 @@ SingleSummary` makes the order), and computes the keys that are not the engine's
 (:func:`finish`). Both are here, not in numpy on the Python side, because
 the call's Python side is what a cold cache makes slow: right after another program has run
 (FASTSim's batch, in ``benchmarks/engine_bench.py``) one ``numpy.take`` and one ``numpy.empty``
-cost ~40 µs between them, and the few dozen Python operations of the computed keys ~15 µs;
-here they take well under a microsecond.
+cost ~45 µs between them, and the Python that made the summary from the row took ~37 µs
+more; here the gather and the computed keys take well under a microsecond.
 """
 
 from __future__ import annotations

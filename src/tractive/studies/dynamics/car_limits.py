@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...errors import InputError, fmt
 from ...physics.drivetrain import tractive_force_from_motor_torque
-from ...physics.limits import window_energy_j
+from ...physics.limits import WheelForceBounds, window_energy_j
 from ...units import MPS_TO_KMH
 from ...vehicle.params import Vehicle
 from .constant_effort import ConstantEffort
@@ -122,20 +122,16 @@ def run_chemical_energy_j(vehicle: Vehicle, time_s: ArrayLike, speed_mps: ArrayL
 
     (trapezoid over the samples: t [s] increasing, v [m/s], T_M [N·m]), P_chem the battery's
     chemical power with the motor's losses, the auxiliaries and the battery's own loss, at the
-    starting OCV (:meth:`tractive.physics.limits.WheelForceBounds.chemical_power_w`).
+    starting OCV (:meth:`tractive.physics.limits.WheelForceBounds.chemical_energy_j`).
 
     Returns
     -------
     ndarray
         E_chem [J] at each sample (0 at the first).
     """
-    from ...physics.limits import WheelForceBounds
-
-    t = np.asarray(time_s, dtype=float)
     bounds = WheelForceBounds(vehicle, 0.0)     # the chemical power does not depend on the wind
-    power = bounds.chemical_power_w(np.asarray(torque_nm, dtype=float),
-                                    np.asarray(speed_mps, dtype=float) * bounds.w_per_v)
-    return np.concatenate(([0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))))
+    return bounds.chemical_energy_j(np.asarray(torque_nm, dtype=float),
+                                    np.asarray(speed_mps, dtype=float) * bounds.w_per_v, time_s)
 
 
 def check_energy(vehicle: Vehicle, motion: ConstantEffort, torque_nm: float, target_mps: float,
